@@ -1,0 +1,37 @@
+# hopper: two commands do everything. `make demo` runs the closed-loop demo, `make test` the tests.
+# Both first bring .venv up to date (created once; re-run only when the requirements change).
+PYTHON ?= python3.11
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.hopper-installed
+PKGS   := src/hopper_msgs src/hopper_controller src/hopper_sim
+
+.PHONY: venv test lint pytest demo sim bench clean
+
+venv: $(STAMP)
+
+$(STAMP): requirements.txt requirements.lock src/hopper_msgs/setup.py src/hopper_controller/setup.py src/hopper_sim/setup.py
+	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check -c requirements.lock -r requirements.txt
+	$(BIN)/python -m pip install --quiet --no-deps --no-build-isolation $(addprefix -e ,$(PKGS))
+	@touch $@
+
+test: venv lint pytest
+
+lint: venv
+	$(BIN)/ruff check src test bench
+
+pytest: venv
+	$(BIN)/python -m pytest -q test
+
+demo: venv
+	$(BIN)/hopper demo
+
+sim: venv
+	$(BIN)/hopper sim --figures out/figures --metrics-json out/metrics.json
+
+bench: venv
+	$(BIN)/python bench/offline_loop.py
+
+clean:
+	rm -rf $(VENV) build install log out runs

@@ -1,0 +1,61 @@
+"""The discrete-time controller of one robot: mode selection around the impedance law.
+
+One :meth:`HopperController.step` per control sample, from the measured :class:`RobotState` and the
+:class:`ToeReference` of the same sample, to the motor force and alpha. The offline loop and the
+``impedance_controller`` node both call exactly this.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+from hopper_msgs.params import TimingParams
+from hopper_msgs.types import ControlOutput, RobotState, ToeReference
+
+from .alpha import AlphaLaw
+from .impedance import ImpedanceLaw
+from .params import AlphaParams, ControllerParams, ImpedanceParams
+
+
+@dataclass(frozen=True)
+class ControllerConfig:
+    """Every parameter group the controller reads."""
+
+    timing: TimingParams
+    controller: ControllerParams
+    impedance: ImpedanceParams
+    alpha: AlphaParams
+
+
+class HopperController:
+    """Impedance law (Eq. 15-19) with alpha from the selected mode.
+
+    * ``paper``: alpha from Eq. 25 (:class:`AlphaLaw`), the literal law of the paper.
+    * ``alpha_fixed``: alpha = ``controller.alpha_fixed`` (1: no force control).
+    * ``force_limit``: the force-limiting mode.
+    """
+
+    def __init__(self, config: ControllerConfig):
+        self.config = config
+        period = config.timing.period
+        self.impedance = ImpedanceLaw(config.impedance, period)
+        self.alpha_law = AlphaLaw(config.alpha, period)
+
+    def reset(self) -> None:
+        self.impedance.reset()
+        self.alpha_law.reset()
+
+    def update(self, **groups: object) -> None:
+        """Swap parameter groups at run time (keeps the controller's internal state)."""
+        self.config = replace(self.config, **groups)
+        self.impedance.params = self.config.impedance
+        self.alpha_law.params = self.config.alpha
+
+    def step(self, state: RobotState, ref: ToeReference) -> ControlOutput:
+        mode = self.config.controller.mode
+        if mode == "alpha_fixed":
+            alpha = self.config.controller.alpha_fixed
+        else:
+            alpha = self.alpha_law.step(state.f_contact)
+        f_motor = self.impedance.step(ref.v, state.v_b, state.v_t, alpha)
+        return ControlOutput(state.t, f_motor, alpha)

@@ -1,0 +1,91 @@
+"""The topic contract: names, types, QoS and frames every node (and a hardware driver) must meet.
+
+Names are relative, so they resolve under the node namespace (default ``/hopper``; ``__ns`` remaps
+work). ``/clock`` is absolute, as ROS 2 expects it.
+
+QoS (the reasons are part of the contract):
+
+* State, force and reference (:data:`SENSOR_QOS`): RELIABLE, KEEP_LAST 100, VOLATILE. A lockstep
+  plant waits for the command of every sample, so no sample may be lost; and the recorder must see
+  every 1 kHz sample. Depth 100 rides out 100 ms of a slow subscriber. A BEST_EFFORT subscriber
+  (e.g. a visualiser with the sensor-data profile) still matches a RELIABLE publisher.
+* Motor command and alpha (:data:`COMMAND_QOS`): RELIABLE, KEEP_LAST 10, VOLATILE. A lost command
+  would stall lockstep; in realtime mode the plant only uses the newest, the depth is for recorders.
+  VOLATILE: a late-joining plant must never act on a stale command.
+* ``/clock`` (:data:`CLOCK_QOS`): RELIABLE, KEEP_LAST 10, matches the sim-time subscriptions of rclpy.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+NAMESPACE = "/hopper"
+FRAME_ID = "ground"
+"""Frame {A} of the paper: at the ground, z up."""
+
+BODY_POSE = "body/pose"
+BODY_TWIST = "body/twist"
+TOE_POSE = "toe/pose"
+TOE_TWIST = "toe/twist"
+TOE_FORCE = "toe/force"
+MOTOR_COMMAND = "motor/force_command"
+REFERENCE_POSE = "reference/toe_pose"
+REFERENCE_TWIST = "reference/toe_twist"
+ALPHA = "controller/alpha"
+CLOCK = "/clock"
+
+
+def _qos(depth: int) -> QoSProfile:
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST,
+        depth=depth,
+        reliability=ReliabilityPolicy.RELIABLE,
+        durability=DurabilityPolicy.VOLATILE,
+    )
+
+
+SENSOR_QOS = _qos(100)
+COMMAND_QOS = _qos(10)
+CLOCK_QOS = _qos(10)
+
+
+@dataclass(frozen=True)
+class Topic:
+    """One row of the contract table."""
+
+    name: str
+    type: str
+    """ROS 2 type name, as rosbag2 metadata spells it."""
+    qos: QoSProfile
+    meaning: str
+
+
+TOPICS: tuple[Topic, ...] = (
+    Topic(BODY_POSE, "geometry_msgs/msg/PoseStamped", SENSOR_QOS, "position.z: body height in frame ground (m)"),
+    Topic(BODY_TWIST, "geometry_msgs/msg/TwistStamped", SENSOR_QOS, "linear.z: body vertical velocity (m/s)"),
+    Topic(TOE_POSE, "geometry_msgs/msg/PoseStamped", SENSOR_QOS, "position.z: toe height in frame ground (m)"),
+    Topic(TOE_TWIST, "geometry_msgs/msg/TwistStamped", SENSOR_QOS, "linear.z: toe vertical velocity (m/s)"),
+    Topic(
+        TOE_FORCE,
+        "geometry_msgs/msg/WrenchStamped",
+        SENSOR_QOS,
+        "force.z: ground reaction on the toe (N, + up), the force sensor",
+    ),
+    Topic(
+        MOTOR_COMMAND,
+        "geometry_msgs/msg/WrenchStamped",
+        COMMAND_QOS,
+        "force.z: motor force on the toe (N, + up); the body gets minus",
+    ),
+    Topic(REFERENCE_POSE, "geometry_msgs/msg/PoseStamped", SENSOR_QOS, "position.z: toe reference, Eq. 26 (m)"),
+    Topic(REFERENCE_TWIST, "geometry_msgs/msg/TwistStamped", SENSOR_QOS, "linear.z: toe velocity command, Eq. 27"),
+    Topic(ALPHA, "std_msgs/msg/Float64", COMMAND_QOS, "body-compensation gain alpha (Eq. 25)"),
+    Topic(CLOCK, "rosgraph_msgs/msg/Clock", CLOCK_QOS, "simulated time (plant, simulated-time modes)"),
+)
+TOPIC_BY_NAME = {t.name: t for t in TOPICS}
+
+STATE_TOPICS = (BODY_POSE, BODY_TWIST, TOE_POSE, TOE_TWIST, TOE_FORCE)
+"""What a robot interface (simulated or hardware) publishes every sample, all with one stamp."""
+REFERENCE_TOPICS = (REFERENCE_POSE, REFERENCE_TWIST)

@@ -1,0 +1,103 @@
+"""``hopper sim``: the offline closed loop (or the ball), metrics table, time series, figures."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from ..ball import bounces, simulate_ball
+from ..closed_loop import simulate
+from ..config import RunConfig
+from ..metrics import format_table, run_metrics
+from .common import add_param_args, config_from_args, write_json
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("sim", help="run plant + controller + reference offline (one process)")
+    p.add_argument("--scenario", choices=("hop", "drop", "ball"), help="scenario.name (default: from the params)")
+    p.add_argument("--duration", type=float, help="simulated seconds (default: sim.duration)")
+    p.add_argument("--mode", choices=("paper", "alpha_fixed", "force_limit"), help="controller.mode")
+    p.add_argument(
+        "--alpha-fixed", type=float, metavar="ALPHA", help="hold alpha (mode alpha_fixed); 1: no force control"
+    )
+    p.add_argument("--drop-height", type=float, metavar="M", help="scenario.drop_height")
+    add_param_args(p)
+    p.add_argument("--out", metavar="PATH", help="write the time series (.npz, or .csv)")
+    p.add_argument("--metrics-json", metavar="PATH", help="write the metrics as JSON")
+    p.add_argument("--figures", metavar="DIR", help="write the paper's figures as PNG into DIR")
+    p.set_defaults(func=run)
+
+
+def _overrides(args: argparse.Namespace) -> list[str]:
+    extra = []
+    if args.scenario:
+        extra.append(f"scenario.name={args.scenario}")
+    if args.mode:
+        extra.append(f"controller.mode={args.mode}")
+    if args.alpha_fixed is not None:
+        extra += ["controller.mode=alpha_fixed", f"controller.alpha_fixed={args.alpha_fixed}"]
+    if args.drop_height is not None:
+        extra.append(f"scenario.drop_height={args.drop_height}")
+    if args.duration is not None:
+        extra.append(f"sim.duration={args.duration}")
+    return extra
+
+
+def run(args: argparse.Namespace) -> int:
+    cfg = config_from_args(args, _overrides(args))
+    if cfg.scenario.name == "ball":
+        return _run_ball(cfg, args)
+    log = simulate(cfg)
+    r = cfg.robot
+    metrics = run_metrics(vars(log), cfg.scenario.name, (r.z_bls, r.z_bus, r.z_tus))
+    title = f"hopper sim: scenario {cfg.scenario.name}, mode {cfg.controller.mode}, {cfg.sim.duration:g} s"
+    print(format_table(metrics, title))
+    if args.out:
+        _save_series(log, args.out)
+    if args.metrics_json:
+        write_json(args.metrics_json, metrics.to_json(cfg.as_dict()))
+    if args.figures:
+        from ..figures import hopper_figures
+
+        for path in hopper_figures(log, cfg, Path(args.figures)):
+            print(f"figure: {path}")
+    return 0
+
+
+def _save_series(log, out: str) -> None:
+    import numpy as np
+
+    path = Path(out)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    if path.suffix == ".csv":
+        names = list(vars(log))
+        np.savetxt(
+            path, np.column_stack([vars(log)[n] for n in names]), delimiter=",", header=",".join(names), comments=""
+        )
+    else:
+        log.save(str(path))
+    print(f"time series: {path}")
+
+
+def _run_ball(cfg: RunConfig, args: argparse.Namespace) -> int:
+    run = simulate_ball(cfg.ball, cfg.scenario.g, cfg.sim.duration)
+    bs = bounces(run)
+    print(f"hopper sim: ball (Section 3), {cfg.sim.duration:g} s")
+    print(f"{'bounce':>6} {'contact ms':>10} {'peak N':>9} {'apex m':>8}")
+    for i, b in enumerate(bs, 1):
+        print(f"{i:>6} {b.contact_s * 1000:>10.3f} {b.peak_force_n:>9.1f} {b.apex_m:>8.4f}")
+    if args.metrics_json:
+        doc = {
+            "bounce_heights_m": [b.apex_m for b in bs],
+            "peak_forces_N": [b.peak_force_n for b in bs],
+            "contact_durations_s": [b.contact_s for b in bs],
+            "params": cfg.as_dict(),
+        }
+        write_json(args.metrics_json, doc)
+    if args.out:
+        _save_series(run, args.out)
+    if args.figures:
+        from ..figures import ball_figure
+
+        print(f"figure: {ball_figure(run, Path(args.figures))}")
+    return 0

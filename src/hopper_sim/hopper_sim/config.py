@@ -1,0 +1,66 @@
+"""The full parameter set of a run: every group of every package, loaded and validated once."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass, fields, replace
+from pathlib import Path
+from typing import Any
+
+from hopper_controller.controller import ControllerConfig
+from hopper_controller.params import AlphaParams, ControllerParams, ImpedanceParams, ReferenceParams
+from hopper_msgs.params import ParamGroup, ScenarioParams, Schema, TimingParams, parse_assignment, read_params_file
+
+from .params import BallParams, RobotParams, SimParams
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    """All parameter groups of one run (names as in ``config/hopper.yaml``)."""
+
+    timing: TimingParams = TimingParams()
+    scenario: ScenarioParams = ScenarioParams()
+    sim: SimParams = SimParams()
+    robot: RobotParams = RobotParams()
+    ball: BallParams = BallParams()
+    controller: ControllerParams = ControllerParams()
+    impedance: ImpedanceParams = ImpedanceParams()
+    alpha: AlphaParams = AlphaParams()
+    reference: ReferenceParams = ReferenceParams()
+
+    def controller_config(self) -> ControllerConfig:
+        return ControllerConfig(self.timing, self.controller, self.impedance, self.alpha)
+
+    def as_dict(self) -> dict[str, Any]:
+        """Flat ``{"group.field": value}`` of every parameter."""
+        out: dict[str, Any] = {}
+        for f in fields(self):
+            out.update(getattr(self, f.name).as_dict())
+        return out
+
+    def with_values(self, values: dict[str, Any]) -> RunConfig:
+        """A copy with some dotted parameters changed (validated)."""
+        merged = self.as_dict() | dict(values)
+        return RunConfig(**SCHEMA.build(merged))
+
+
+SCHEMA = Schema(type(f.default) for f in fields(RunConfig))  # type: ignore[misc]
+GROUPS: dict[str, type[ParamGroup]] = SCHEMA.groups
+
+DEFAULT_PARAMS_FILE = Path(__file__).resolve().parents[3] / "config" / "hopper.yaml"
+"""``config/hopper.yaml`` of the source tree (editable installs and the repository checkout)."""
+
+
+def load_config(params_file: str | Path | None = None, assignments: Iterable[str] = ()) -> RunConfig:
+    """Defaults, then ``params_file`` (ROS 2 params-file format), then ``name=value`` assignments."""
+    values: dict[str, Any] = {}
+    if params_file is not None:
+        values.update(read_params_file(params_file))
+    for text in assignments:
+        name, value = parse_assignment(text)
+        values[name] = value
+    return RunConfig(**SCHEMA.build(values))
+
+
+def override(cfg: RunConfig, **groups: ParamGroup) -> RunConfig:
+    return replace(cfg, **groups)

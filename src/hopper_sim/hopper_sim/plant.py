@@ -1,0 +1,92 @@
+"""The two-mass hopper of Section 4 (Eq. 11-12), stepped with the motor force held per period."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from hopper_msgs.types import RobotState
+
+from .dynamics import UNILATERAL, PointMass, Stop
+from .params import RobotParams
+
+
+@dataclass(frozen=True)
+class InitialState:
+    """Heights (ground frame, m) and velocities (m/s) of toe and body at t = t0."""
+
+    z_t: float
+    v_t: float
+    z_b: float
+    v_b: float
+    t0: float = 0.0
+
+
+class HopperPlant:
+    """Body and toe joined by the linear motor, on a spring-damper ground, with three limiters.
+
+    Eq. 11: m_b z_b'' = -F_m - m_b g + F_bus + F_bls
+    Eq. 12: m_t z_t'' =  F_m + F_env - m_t g + F_tus
+
+    Literal reading of the paper: each limiter is a spring-damper fixed in the ground frame {A} at
+    Z_bus, Z_bls (on the body) and Z_tus (on the toe), with the ground's K_g and R_g; the motor is the
+    only coupling between the masses. Over one control period the motor force is held (zero-order
+    hold), so both masses are stepped exactly (:mod:`hopper_sim.dynamics`) in ``substeps`` slices;
+    the slices only set how often the ground force peak and the limiter flags are sampled.
+    """
+
+    def __init__(self, robot: RobotParams, g: float, period: float, substeps: int, init: InitialState):
+        uni = robot.contact_law == UNILATERAL
+        k, r = robot.k_g, robot.r_g
+        self.robot = robot
+        self.g = g
+        self._w_body = robot.m_b * g
+        self._w_toe = robot.m_t * g
+        self.period = period
+        self.substeps = substeps
+        self._h = period / substeps
+        self._t0 = init.t0
+        self._steps = 0
+        self.toe = PointMass(
+            robot.m_t, [Stop(0.0, +1, k, r, uni), Stop(robot.z_tus, -1, k, r, uni)], init.z_t, init.v_t
+        )
+        self.body = PointMass(
+            robot.m_b, [Stop(robot.z_bls, +1, k, r, uni), Stop(robot.z_bus, -1, k, r, uni)], init.z_b, init.v_b
+        )
+        self.peak_force = self.ground_force()
+        """Largest |ground force| seen during the last period (touchdown jumps included)."""
+        self.limiter_hit = False
+        """Whether any limiter was engaged at a sub-step of the last period."""
+
+    def ground_force(self) -> float:
+        """F_env: ground reaction on the toe (N, + up), what the force sensor reads."""
+        return self.toe.stop_force(0)
+
+    def sample(self) -> RobotState:
+        """The state at the current time, as the robot interface publishes it."""
+        return RobotState(self.t, self.body.z, self.body.v, self.toe.z, self.toe.v, self.ground_force())
+
+    def step(self, f_motor: float) -> None:
+        """Advance one control period with the motor force ``f_motor`` held (+ on the toe)."""
+        h = self._h
+        lim = self.robot.max_motor_force
+        f_motor = min(max(f_motor, -lim), lim)
+        f_body = -f_motor - self._w_body
+        f_toe = f_motor - self._w_toe
+        peak = 0.0
+        hit = False
+        for _ in range(self.substeps):
+            self.body.advance(f_body, h)
+            peak = max(peak, self.toe.advance(f_toe, h))
+            hit = hit or self.body.mode() >= 0 or self.toe.mode() == 1
+        self.peak_force = peak
+        self.limiter_hit = hit
+        self._steps += 1
+
+    @property
+    def t(self) -> float:
+        """Simulated time t_k = t0 + k T (s), computed, never accumulated."""
+        return self._t0 + self._steps * self.period
+
+    def energy(self) -> float:
+        """Mechanical energy of both masses and the indented springs (J)."""
+        return self.body.energy(self.g) + self.toe.energy(self.g)

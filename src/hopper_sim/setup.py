@@ -1,0 +1,39 @@
+"""ament_python package hopper_sim (also pip-installable: pip install -e src/hopper_sim)."""
+
+from pathlib import Path
+
+from setuptools import find_packages, setup
+
+HERE = Path(__file__).resolve().parent
+PACKAGE = "hopper_sim"
+# ros2 run executables: name -> module:function. Each has a shim in scripts/ installed to
+# lib/hopper_sim (where ros2 run looks in a colcon workspace); pip puts the console scripts in bin/.
+EXECUTABLES = {
+    "plant": "hopper_sim.nodes.plant:main",
+    "recorder": "hopper_sim.nodes.recorder:main",
+    "player": "hopper_sim.nodes.player:main",
+}
+SCRIPTS = ["hopper = hopper_sim.cli:main"]  # the venv's own command for the same nodes
+
+setup(
+    name=PACKAGE,
+    version="0.1.0",
+    packages=find_packages(exclude=["test"]),
+    data_files=[
+        ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
+        (f"share/{PACKAGE}", ["package.xml"]),
+        # config/ and launch/ are symlinks to the workspace-level folders.
+        (f"share/{PACKAGE}/config", ["config/hopper.yaml"]),
+        (f"share/{PACKAGE}/launch", [str(p.relative_to(HERE)) for p in sorted(HERE.glob("launch/*.py"))]),
+        (f"lib/{PACKAGE}", [str(p.relative_to(HERE)) for p in sorted(HERE.glob("scripts/*"))]),
+    ],
+    install_requires=["hopper_msgs", "hopper_controller", "numpy", "scipy", "matplotlib", "rosbags"],
+    zip_safe=True,
+    maintainer="hopper maintainers",
+    maintainer_email="hopper@example.org",
+    description="Simulated monopod hopper, offline closed loop, bags and analysis",
+    license="Apache-2.0",
+    entry_points={
+        "console_scripts": [f"{name} = {target}" for name, target in EXECUTABLES.items()] + SCRIPTS,
+    },
+)
