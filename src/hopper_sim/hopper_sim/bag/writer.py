@@ -1,0 +1,134 @@
+"""Writing a rosbag2 bag (MCAP or sqlite3) that survives a crash up to its last flush.
+
+The ``rosbags`` writer keeps an MCAP chunk (up to 1 MiB) in memory and an sqlite3 transaction
+open until :meth:`close`; :meth:`BagWriter.flush` closes the pending chunk / commits, so after a
+SIGKILL everything written before the last flush is on disk (``hopper bag repair`` rebuilds the
+index and ``metadata.yaml``). A provisional ``metadata.yaml`` (no messages, but the
+``custom_data``) is written on open, so the run's parameters survive a crash too.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
+from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.typesys import Stores, get_typestore
+
+PARAMS_KEY = "hopper.params"
+"""custom_data key: JSON of the run's ``RunConfig.as_dict()``."""
+TYPESTORE = get_typestore(Stores.ROS2_KILTED)
+"""Message definitions and RIHS01 hashes written into the bag (the distro of the installed rclpy)."""
+VERSION = 9
+PLUGINS = {"mcap": StoragePlugin.MCAP, "sqlite3": StoragePlugin.SQLITE3}
+
+
+@dataclass(frozen=True)
+class QosSpec:
+    """The offered QoS of a topic, as rosbag2 stores it in ``offered_qos_profiles``."""
+
+    reliability: str = "reliable"
+    durability: str = "volatile"
+    history: str = "keep_last"
+    depth: int = 10
+
+    def to_rosbags(self) -> Qos:
+        zero = QosTime(sec=0, nsec=0)
+        return Qos(
+            history=QosHistory[self.history.upper()],
+            depth=self.depth,
+            reliability=QosReliability[self.reliability.upper()],
+            durability=QosDurability[self.durability.upper()],
+            deadline=zero,
+            lifespan=zero,
+            liveliness=QosLiveliness.AUTOMATIC,
+            liveliness_lease_duration=zero,
+            avoid_ros_namespace_conventions=False,
+        )
+
+
+class BagWriter:
+    """A rosbag2 bag being written; ``write`` takes CDR bytes as a ROS subscription delivers them."""
+
+    def __init__(self, path: str | Path, storage: str = "mcap", custom_data: dict[str, str] | None = None):
+        self.path = Path(path)
+        self.storage = storage
+        self._writer = Writer(self.path, version=VERSION, storage_plugin=PLUGINS[storage])
+        for key, value in (custom_data or {}).items():
+            self._writer.set_custom_data(key, value)
+        self._writer.open()
+        self._connections: dict[str, object] = {}
+        self.written = 0
+        self.flushed = 0
+        self.last_flush = time.monotonic()
+        write_provisional_metadata(self.path, storage, custom_data or {})
+
+    def add_topic(self, name: str, msgtype: str, qos: QosSpec = QosSpec(), rihs01: str | None = None) -> None:
+        """Register a topic (its message definition comes from :data:`TYPESTORE`)."""
+        msgdef, _ = TYPESTORE.generate_msgdef(msgtype, ros_version=2)
+        self._connections[name] = self._writer.add_connection(
+            name,
+            msgtype,
+            msgdef=msgdef,
+            rihs01=rihs01 or TYPESTORE.hash_rihs01(msgtype),
+            offered_qos_profiles=[qos.to_rosbags()],
+        )
+
+    def write(self, topic: str, timestamp_ns: int, data: bytes) -> None:
+        self._writer.write(self._connections[topic], timestamp_ns, data)  # type: ignore[arg-type]
+        self.written += 1
+
+    def flush(self) -> None:
+        """Make everything written so far crash-safe (closes the MCAP chunk / commits sqlite3)."""
+        storage = self._writer.storage
+        if storage is None:
+            return
+        if self.storage == "mcap":
+            if storage.chunk.bio.tell():  # type: ignore[attr-defined]
+                storage.close_chunk()  # type: ignore[attr-defined]
+            storage.bio.flush()  # type: ignore[attr-defined]
+        else:
+            storage.conn.commit()  # type: ignore[attr-defined]
+        self.flushed = self.written
+        self.last_flush = time.monotonic()
+
+    def flush_due(self, period_s: float) -> bool:
+        return time.monotonic() - self.last_flush >= period_s
+
+    def close(self) -> None:
+        """Close the storage and write the final ``metadata.yaml``."""
+        if self._writer.storage is not None:
+            self._writer.close()
+            self.flushed = self.written
+
+    def counts(self) -> dict[str, int]:
+        return {name: self._writer.counts[c.id] for name, c in self._connections.items()}  # type: ignore[attr-defined]
+
+
+def write_provisional_metadata(path: Path, storage: str, custom_data: dict[str, str]) -> None:
+    """A ``metadata.yaml`` naming the storage file and carrying ``custom_data``, before any message."""
+    from ruamel.yaml import YAML
+
+    fname = f"{path.name}.{'mcap' if storage == 'mcap' else 'db3'}"
+    doc = {
+        "rosbag2_bagfile_information": {
+            "version": VERSION,
+            "storage_identifier": storage,
+            "relative_file_paths": [fname],
+            "duration": {"nanoseconds": 0},
+            "starting_time": {"nanoseconds_since_epoch": 0},
+            "message_count": 0,
+            "topics_with_message_count": [],
+            "compression_format": "",
+            "compression_mode": "",
+            "files": [],
+            "custom_data": dict(custom_data) or None,
+            "ros_distro": "rosbags",
+        }
+    }
+    yaml = YAML(typ="safe")
+    yaml.default_flow_style = False
+    with (path / "metadata.yaml").open("w") as fh:
+        yaml.dump(doc, fh)

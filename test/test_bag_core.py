@@ -1,0 +1,132 @@
+"""Bag writing, reading, info and crash repair without DDS (offline run serialized as the nodes do)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+from bag_fixtures import write_log_bag
+from hopper_sim.bag.info import bag_info
+from hopper_sim.bag.reader import read_run
+from hopper_sim.bag.repair import BagError, repair
+from hopper_sim.bag.writer import PARAMS_KEY
+from hopper_sim.closed_loop import simulate
+from rosbags.rosbag2 import Reader
+
+from hopper_sim.config import load_config
+
+HERE = Path(__file__).resolve().parent
+
+
+@pytest.fixture(scope="module")
+def run():
+    cfg = load_config(None, ["sim.duration=0.6"])
+    return cfg, simulate(cfg)
+
+
+@pytest.mark.parametrize("storage", ["mcap", "sqlite3"])
+def test_roundtrip_signals_and_params(tmp_path, run, storage):
+    cfg, log = run
+    write_log_bag(tmp_path / "b", log, cfg, storage)
+    got = read_run(tmp_path / "b")
+    np.testing.assert_allclose(got.signals["t"], log.t, rtol=0, atol=1e-9)
+    for name in ("z_b", "v_b", "z_t", "v_t", "f_contact", "z_ref", "v_ref", "f_motor", "alpha"):
+        np.testing.assert_array_equal(got.signals[name], getattr(log, name), err_msg=name)
+    assert got.params == json.loads(json.dumps(cfg.as_dict()))
+
+
+@pytest.mark.parametrize("storage", ["mcap", "sqlite3"])
+def test_metadata_as_rosbag2_writes_it(tmp_path, run, storage):
+    import yaml
+
+    cfg, log = run
+    write_log_bag(tmp_path / "b", log, cfg, storage)
+    meta = yaml.safe_load((tmp_path / "b" / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    n = len(log.t)
+    assert meta["version"] == 9 and meta["storage_identifier"] == storage
+    assert meta["message_count"] == 9 * n
+    assert meta["duration"]["nanoseconds"] == int(round(log.t[-1] * 1e9))
+    topics = {t["topic_metadata"]["name"]: t for t in meta["topics_with_message_count"]}
+    assert topics["/hopper/toe/force"]["message_count"] == n
+    assert topics["/hopper/toe/force"]["topic_metadata"]["type_description_hash"].startswith("RIHS01_")
+    assert topics["/hopper/toe/force"]["topic_metadata"]["offered_qos_profiles"][0]["reliability"] == "reliable"
+    assert PARAMS_KEY in meta["custom_data"]
+    with Reader(tmp_path / "b") as r:  # message definitions are in the storage file
+        defs = {c.topic: c.msgdef.data for c in r.connections}
+    assert "float64 z" in defs["/hopper/toe/pose"] or "Point position" in defs["/hopper/toe/pose"]
+
+
+def test_info_lists_topics_counts_duration(tmp_path, run):
+    cfg, log = run
+    write_log_bag(tmp_path / "b", log, cfg)
+    text = bag_info(tmp_path / "b")
+    n = len(log.t)
+    assert "Storage id:        mcap" in text
+    assert f"Messages:          {9 * n}" in text
+    assert f"Topic: /hopper/toe/force | Type: geometry_msgs/msg/WrenchStamped | Count: {n} |" in text
+    assert f"Duration:          {log.t[-1]:.9f}s" in text
+
+
+CRASH = textwrap.dedent(
+    """
+    import os, signal, sys
+    from pathlib import Path
+    sys.path.insert(0, {here!r})
+    from bag_fixtures import write_log_bag
+    from hopper_sim.closed_loop import simulate
+    from hopper_sim.config import load_config
+    cfg = load_config(None, ["sim.duration=0.35"])
+    write_log_bag(Path({path!r}), simulate(cfg), cfg, {storage!r}, flush_every=100)
+    os.kill(os.getpid(), signal.SIGKILL)  # the last 50 samples were never flushed
+    """
+)
+
+
+@pytest.mark.parametrize("storage", ["mcap", "sqlite3"])
+def test_repair_after_sigkill_keeps_everything_flushed(tmp_path, run, storage):
+    bag = tmp_path / "crashed"
+    proc = subprocess.run([sys.executable, "-c", CRASH.format(here=str(HERE), path=str(bag), storage=storage)])
+    assert proc.returncode == -9
+    with pytest.raises(BagError):
+        read_run(bag)  # the provisional metadata lists no topics
+    kept, _ = repair(bag)
+    assert kept == 9 * 300  # 3 flushes of 100 samples, 9 topics
+    got = read_run(bag)
+    _, log = run
+    np.testing.assert_array_equal(got.signals["z_b"], log.z_b[:300])
+    assert got.params["sim.duration"] == 0.35
+    assert f"Messages:          {kept}" in bag_info(bag)
+
+
+def test_repair_of_torn_tail_drops_only_the_partial_chunk(tmp_path, run):
+    cfg, log = run
+    bag = tmp_path / "b"
+    write_log_bag(bag, log, cfg)
+    f = bag / "b.mcap"
+    whole = f.read_bytes()
+    f.write_bytes(whole[: len(whole) // 3])  # cut inside the first 1 MiB-or-less chunk: nothing complete
+    kept, dropped = repair(bag)
+    assert kept == 0 and dropped > 0
+
+
+def test_bad_inputs_are_one_line_errors(tmp_path, run):
+    with pytest.raises(BagError, match="no such file"):
+        read_run(tmp_path / "nope")
+    (tmp_path / "plain").mkdir()
+    with pytest.raises(BagError, match="not a rosbag2 bag"):
+        read_run(tmp_path / "plain")
+    cfg, log = run
+    write_log_bag(tmp_path / "noref", log, cfg, skip=("reference/toe_pose",))
+    with pytest.raises(BagError, match="reference/toe_pose"):
+        read_run(tmp_path / "noref")
+    write_log_bag(tmp_path / "cut", log, cfg)
+    data = (tmp_path / "cut" / "cut.mcap").read_bytes()
+    (tmp_path / "cut" / "cut.mcap").write_bytes(data[: len(data) - 200])
+    with pytest.raises(BagError) as err:
+        read_run(tmp_path / "cut")
+    assert "\n" not in str(err.value)
