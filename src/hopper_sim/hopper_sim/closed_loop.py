@@ -8,11 +8,14 @@ periods -> plant holds the due command over [t_k, t_k+1) with its sub-steps.
 from __future__ import annotations
 
 from collections import deque
+from collections.abc import Callable
 from dataclasses import dataclass, fields
+from functools import partial
 
 import numpy as np
 from hopper_controller.controller import HopperController
-from hopper_controller.reference import toe_reference
+from hopper_controller.reference import drop_reference, hop_reference, toe_reference
+from hopper_msgs.types import ToeReference
 
 from .config import RunConfig
 from .plant import HopperPlant, InitialState
@@ -82,6 +85,13 @@ SIGNALS = (
 )
 
 
+def _reference_of(cfg: RunConfig) -> Callable[[float], ToeReference]:
+    """:func:`toe_reference` of the run's scenario as a function of time (dispatched once)."""
+    if cfg.scenario.name == "drop":
+        return partial(drop_reference, scenario=cfg.scenario)
+    return partial(hop_reference, ref=cfg.reference)
+
+
 def simulate(cfg: RunConfig, duration: float | None = None) -> RunLog:
     """Run the closed loop for ``duration`` (default ``sim.duration``) seconds of simulated time."""
     duration = cfg.sim.duration if duration is None else duration
@@ -90,33 +100,38 @@ def simulate(cfg: RunConfig, duration: float | None = None) -> RunLog:
     ctrl = HopperController(cfg.controller_config())
     delay = cfg.timing.command_delay_samples
     queue = deque([0.0] * delay)
-    rows = np.empty((n, len(SIGNALS)))
-    scenario, reference = cfg.scenario, cfg.reference
-    for k in range(n):
-        st = plant.sample()
-        ref = toe_reference(st.t, scenario, reference)
-        out = ctrl.step(st, ref)
+    flat: list[float] = []
+    record = flat.extend
+    sample, plant_step, ctrl_step = plant.sample, plant.step, ctrl.step
+    reference = _reference_of(cfg)
+    for _ in range(n):
+        st = sample()
+        ref = reference(st.t)
+        out = ctrl_step(st, ref)
         if delay:
             queue.append(out.f_motor)
             applied = queue.popleft()
         else:
             applied = out.f_motor
-        plant.step(applied)
-        rows[k] = (
-            st.t,
-            st.z_b,
-            st.v_b,
-            st.z_t,
-            st.v_t,
-            st.f_contact,
-            ref.z,
-            ref.v,
-            out.f_motor,
-            out.alpha,
-            applied,
-            plant.peak_force,
-            plant.limiter_hit,
+        plant_step(applied)
+        record(
+            (
+                st.t,
+                st.z_b,
+                st.v_b,
+                st.z_t,
+                st.v_t,
+                st.f_contact,
+                ref.z,
+                ref.v,
+                out.f_motor,
+                out.alpha,
+                applied,
+                plant.peak_force,
+                plant.limiter_hit,
+            )
         )
-    cols = {name: rows[:, i].copy() for i, name in enumerate(SIGNALS)}
+    table = np.fromiter(flat, dtype=float, count=len(flat)).reshape(n, len(SIGNALS))
+    cols = {name: table[:, i].copy() for i, name in enumerate(SIGNALS)}
     cols["limiter"] = cols["limiter"].astype(bool)
     return RunLog(**cols)

@@ -25,6 +25,9 @@ UNILATERAL = "unilateral"
 """Contact law that never pulls: force max(0, K*delta + R*delta')."""
 
 EVENT_TOL = 1e-12
+FREE_MARGIN = 1e-9
+"""Clearance (m) from every stop under which :meth:`PointMass.advance_period` skips the per-step mode
+checks; far above the rounding of the parabola, so the shortcut never hides a contact."""
 
 
 @dataclass(frozen=True)
@@ -46,6 +49,17 @@ class Stop:
         if self.unilateral and self.side * f < 0.0:
             return 0.0
         return f
+
+
+def _force_abs(stop: tuple[int, float, int, float, float, bool], z: float, v: float) -> float:
+    """|Stop.force| from a stop's data tuple (index, p, side, k, r, unilateral), same arithmetic."""
+    _, p, side, k, r, uni = stop
+    if side * (p - z) < 0.0:
+        return 0.0
+    f = k * (p - z) - r * v
+    if uni and side * f < 0.0:
+        return 0.0
+    return abs(f)
 
 
 def oscillator_transition(k: float, r: float, m: float, tau: float) -> tuple[float, float, float, float]:
@@ -79,14 +93,23 @@ class PointMass:
         self.z = z
         self.v = v
         self._cache: dict[tuple[int, float], tuple[float, float, float, float]] = {}
+        self._stop_data = tuple((i, s.p, s.side, s.k, s.r, s.unilateral) for i, s in enumerate(stops))
+        floors = [s.p for s in stops if s.side > 0]
+        ceilings = [s.p for s in stops if s.side < 0]
+        self._floor_top = (max(floors) if floors else -math.inf) + FREE_MARGIN
+        """Free flight is certain while z stays above every floor ..."""
+        self._ceiling_bottom = (min(ceilings) if ceilings else math.inf) - FREE_MARGIN
+        """... and below every ceiling (whatever the contact law)."""
 
     def mode(self) -> int:
         """Index of the stop in contact (-1 if free), from the current state."""
-        z, v = self.z, self.v
-        for i, s in enumerate(self.stops):
-            if s.side * (s.p - z) < 0.0:
+        return self._mode_of(self.z, self.v)
+
+    def _mode_of(self, z: float, v: float) -> int:
+        for i, p, side, k, r, uni in self._stop_data:
+            if side * (p - z) < 0.0:
                 continue
-            if s.unilateral and s.side * (s.k * (s.p - z) - s.r * v) < 0.0:
+            if uni and side * (k * (p - z) - r * v) < 0.0:
                 continue  # the unilateral law would pull: the mass moves freely
             return i
         return -1
@@ -139,6 +162,81 @@ class PointMass:
         # Chattering at a stop (many switches in one step): finish in the last mode.
         self.z, self.v = self._propagate(mode, f, left)
         return max(peak, self.watched_force_abs())
+
+    def advance_period(self, f: float, h: float, n: int) -> tuple[float, int]:
+        """``n`` consecutive :meth:`advance` steps of ``h`` under constant ``f``, with the same results.
+
+        Returns the peak |force| of ``stops[0]`` over the steps and a bit mask of the modes seen at the
+        step ends (bit ``mode + 1``). Fast paths with the very same arithmetic (bit-identical results):
+        a free flight whose parabola stays clear of every stop over the whole span skips the mode
+        checks; a step that keeps its mode is propagated inline; only a step with a mode switch calls
+        :meth:`advance` (event location)."""
+        z, v = self.z, self.v
+        floor_top, ceiling_bottom = self._floor_top, self._ceiling_bottom
+        if floor_top < z < ceiling_bottom:  # clear of every stop: free whatever the contact law
+            mode = -1
+            acc = f / self.m
+            span = n * h
+            if floor_top < z + v * span + 0.5 * acc * span * span < ceiling_bottom and (
+                acc == 0.0 or not 0.0 < -v / acc < span or floor_top < z - 0.5 * v * v / acc < ceiling_bottom
+            ):  # the whole parabola (ends and vertex) stays clear: no mode check needed
+                step = 0.5 * acc * h * h
+                dv = acc * h
+                for _ in range(n):  # the same arithmetic as n calls of _propagate: bit-identical
+                    z, v = z + v * h + step, v + dv
+                self.z, self.v = z, v
+                return 0.0, 1
+        else:
+            mode = self._mode_of(z, v)
+        peak = 0.0
+        seen = 0
+        phi_mode, phi = -2, (1.0, 0.0, 0.0, 1.0)
+        for _ in range(n):
+            if mode < 0:
+                acc = f / self.m
+                z1, v1 = z + v * h + 0.5 * acc * h * h, v + acc * h
+                if self._mode_of(z1, v1) < 0:
+                    z, v = z1, v1
+                    seen |= 1
+                    continue
+            elif mode == 0:  # in contact with the watched stop: _mode_of inlined (stop 0 is checked first)
+                if phi_mode != 0:
+                    phi_mode, phi = 0, self._transition(0, h)
+                    _, p0, side0, k0, r0, uni0 = self._stop_data[0]
+                    z_eq0 = p0 + f / k0
+                a11, a12, a21, a22 = phi
+                x = z - z_eq0
+                z1, v1 = z_eq0 + a11 * x + a12 * v, a21 * x + a22 * v
+                if side0 * (p0 - z1) >= 0.0:
+                    force = k0 * (p0 - z1) - r0 * v1
+                    if not (uni0 and side0 * force < 0.0):
+                        z, v = z1, v1
+                        force = abs(force)
+                        if force > peak:
+                            peak = force
+                        seen |= 2
+                        continue
+            else:
+                _, p, _, k, _, _ = self._stop_data[mode]
+                if phi_mode != mode:
+                    phi_mode, phi = mode, self._transition(mode, h)
+                a11, a12, a21, a22 = phi
+                z_eq = p + f / k
+                x = z - z_eq
+                z1, v1 = z_eq + a11 * x + a12 * v, a21 * x + a22 * v
+                if self._mode_of(z1, v1) == mode:
+                    z, v = z1, v1
+                    watched = self._stop_data[0]
+                    peak = max(peak, _force_abs(watched, z, v))
+                    seen |= 1 << (mode + 1)
+                    continue
+            self.z, self.v = z, v
+            peak = max(peak, self.advance(f, h))
+            z, v = self.z, self.v
+            mode = self._mode_of(z, v)
+            seen |= 1 << (mode + 1)
+        self.z, self.v = z, v
+        return peak, seen
 
     def _locate_switch(self, mode: int, f: float, span: float) -> float:
         """Smallest time in (0, span] after which the mode differs from ``mode`` (bisection)."""

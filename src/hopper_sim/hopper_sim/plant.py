@@ -9,6 +9,11 @@ from hopper_msgs.types import RobotState
 from .dynamics import UNILATERAL, PointMass, Stop
 from .params import RobotParams
 
+_FREE = 1 << 0
+"""Mode bit of :meth:`PointMass.advance_period` for free motion (mode -1)."""
+_TOE_CEILING = 1 << 2
+"""Mode bit of the toe's upper limiter (its stop 1)."""
+
 
 @dataclass(frozen=True)
 class InitialState:
@@ -41,6 +46,7 @@ class HopperPlant:
         self.g = g
         self._w_body = robot.m_b * g
         self._w_toe = robot.m_t * g
+        self._max_force = robot.max_motor_force
         self.period = period
         self.substeps = substeps
         self._h = period / substeps
@@ -52,6 +58,7 @@ class HopperPlant:
         self.body = PointMass(
             robot.m_b, [Stop(robot.z_bls, +1, k, r, uni), Stop(robot.z_bus, -1, k, r, uni)], init.z_b, init.v_b
         )
+        self._ground = self.toe.stops[0]
         self.peak_force = self.ground_force()
         """Largest |ground force| seen during the last period (touchdown jumps included)."""
         self.limiter_hit = False
@@ -63,23 +70,25 @@ class HopperPlant:
 
     def sample(self) -> RobotState:
         """The state at the current time, as the robot interface publishes it."""
-        return RobotState(self.t, self.body.z, self.body.v, self.toe.z, self.toe.v, self.ground_force())
+        toe, body = self.toe, self.body
+        z_t, v_t = toe.z, toe.v
+        return RobotState(self._t0 + self._steps * self.period, body.z, body.v, z_t, v_t, self._ground.force(z_t, v_t))
 
     def step(self, f_motor: float) -> None:
         """Advance one control period with the motor force ``f_motor`` held (+ on the toe)."""
         h = self._h
-        lim = self.robot.max_motor_force
-        f_motor = min(max(f_motor, -lim), lim)
+        lim = self._max_force
+        if f_motor > lim:
+            f_motor = lim
+        elif f_motor < -lim:
+            f_motor = -lim
         f_body = -f_motor - self._w_body
         f_toe = f_motor - self._w_toe
-        peak = 0.0
-        hit = False
-        for _ in range(self.substeps):
-            self.body.advance(f_body, h)
-            peak = max(peak, self.toe.advance(f_toe, h))
-            hit = hit or self.body.mode() >= 0 or self.toe.mode() == 1
+        _, body_modes = self.body.advance_period(f_body, h, self.substeps)
+        peak, toe_modes = self.toe.advance_period(f_toe, h, self.substeps)
         self.peak_force = peak
-        self.limiter_hit = hit
+        # A limiter is engaged at a sub-step end when the body is on either stop or the toe on its ceiling.
+        self.limiter_hit = bool(body_modes & ~_FREE or toe_modes & _TOE_CEILING)
         self._steps += 1
 
     @property
