@@ -1,7 +1,8 @@
 """Metrics of a run, from the sampled signals only (so a bag and the offline core give the same).
 
-Phases follow Table 2: touchdown (toe reaches the ground, z_t <= 0), bottom (body stops falling),
-lift-off (toe leaves the ground). Contacts separated by less than ``MIN_FLIGHT_S`` count as one landing.
+Phases follow Table 2: touchdown (toe reaches the ground, z_t <= ``CONTACT_TOL_M``), bottom (body stops
+falling), lift-off (toe leaves the ground). Contacts separated by less than ``MIN_FLIGHT_S`` count as one
+landing.
 """
 
 from __future__ import annotations
@@ -12,6 +13,9 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 MIN_FLIGHT_S = 0.02
+CONTACT_TOL_M = 1e-9
+"""The toe counts as on the ground at z_t <= this (m): the hop starts the toe on the Eq. 26 reference,
+whose sin(pi) rounds to 1.2e-16, so z_t(0) = 5e-17 m with v_t = -2.5 m/s; that sample is touchdown."""
 CONTROL_DELAY_S = 0.010
 """The controlled part of a landing starts this long after touchdown (the impact transient before it
 is set by the ground damper and the touchdown speed, not by the controller)."""
@@ -86,7 +90,7 @@ def compute_metrics(
     """Per-landing forces, alpha minimum, toe tracking error, apexes; ``limits`` = (z_bls, z_bus, z_tus)."""
     t = np.asarray(t)
     dt = float(np.median(np.diff(t))) if len(t) > 1 else 1.0
-    contact = np.asarray(z_t) <= 0.0
+    contact = np.asarray(z_t) <= CONTACT_TOL_M
     contacts = _episodes(contact, max(1, int(round(MIN_FLIGHT_S / dt))))
     landings = []
     for s, e in contacts:
