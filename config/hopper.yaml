@@ -48,3 +48,19 @@
     reference:                      # Eq. 26-27
       amplitude: 0.2                # A (not in the paper): touchdown at 4 pi A = 2.5 m/s
       frequency_hz: 1.0
+    force_limit:                    # controller.mode force_limit (not in the paper; F_lim is alpha.f_lim)
+      admittance_gain: 0.02         # k_f: reference flow per N of force error (m/s/N)
+      admittance_integral_gain: 3.0 # k_i: per N s of integrated force error
+      yield_ratio: 0.5              # beta: share of the toe velocity the reference follows
+      contact_force_n: 1.0          # force-sensor reading that counts as touchdown (N)
+    node:                           # the ROS 2 nodes (hopper launch / ros2 run)
+      mode: lockstep                # lockstep (plant owns time, deterministic) | realtime (wall timers)
+      command_timeout: 0.02         # realtime watchdog (s): stale command -> 0 N motor force
+      backend: sim                  # robot interface behind the plant node
+      resend_period: 0.2            # lockstep: re-publish sample k after this long without its command
+    bag:                            # the recorder (hopper bag record / ros2 run hopper_sim recorder)
+      storage: mcap                 # mcap (Foxglove, PlotJuggler) | sqlite3
+      topics: ""                    # comma-separated contract topics (e.g. "toe/force,motor/force_command"); "": all
+      topics_regex: ""              # record only resolved names matching this regex; "": no filter
+      flush_period: 0.5             # s between flushes; a SIGKILL loses at most this much (hopper bag repair)
+      output: ""                    # bag directory; "": bags/hopper_<UTC timestamp>

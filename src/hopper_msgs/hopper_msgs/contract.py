@@ -13,6 +13,9 @@ QoS (the reasons are part of the contract):
   would stall lockstep; in realtime mode the plant only uses the newest, the depth is for recorders.
   VOLATILE: a late-joining plant must never act on a stale command.
 * ``/clock`` (:data:`CLOCK_QOS`): RELIABLE, KEEP_LAST 10, matches the sim-time subscriptions of rclpy.
+* Diagnostics of the plant node (not part of what a hardware driver must meet): the applied motor
+  force with :data:`SENSOR_QOS` (one per period, for recorders and tests), the count of refused
+  commands with :data:`LATCHED_QOS` (TRANSIENT_LOCAL depth 1: a late subscriber gets the current count).
 """
 
 from __future__ import annotations
@@ -35,6 +38,8 @@ REFERENCE_POSE = "reference/toe_pose"
 REFERENCE_TWIST = "reference/toe_twist"
 ALPHA = "controller/alpha"
 CLOCK = "/clock"
+APPLIED_FORCE = "plant/applied_force"
+REFUSED_COMMANDS = "plant/refused_commands"
 
 
 def _qos(depth: int) -> QoSProfile:
@@ -49,6 +54,12 @@ def _qos(depth: int) -> QoSProfile:
 SENSOR_QOS = _qos(100)
 COMMAND_QOS = _qos(10)
 CLOCK_QOS = _qos(10)
+LATCHED_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=1,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+)
 
 
 @dataclass(frozen=True)
@@ -60,6 +71,8 @@ class Topic:
     """ROS 2 type name, as rosbag2 metadata spells it."""
     qos: QoSProfile
     meaning: str
+    core: bool = True
+    """False for diagnostics of the simulated plant node, which a hardware driver need not publish."""
 
 
 TOPICS: tuple[Topic, ...] = (
@@ -83,6 +96,20 @@ TOPICS: tuple[Topic, ...] = (
     Topic(REFERENCE_TWIST, "geometry_msgs/msg/TwistStamped", SENSOR_QOS, "linear.z: toe velocity command, Eq. 27"),
     Topic(ALPHA, "std_msgs/msg/Float64", COMMAND_QOS, "body-compensation gain alpha (Eq. 25)"),
     Topic(CLOCK, "rosgraph_msgs/msg/Clock", CLOCK_QOS, "simulated time (plant, simulated-time modes)"),
+    Topic(
+        APPLIED_FORCE,
+        "geometry_msgs/msg/WrenchStamped",
+        SENSOR_QOS,
+        "diagnostic: force.z = motor force the plant held over [stamp, stamp + T) after watchdog and clamp (N)",
+        core=False,
+    ),
+    Topic(
+        REFUSED_COMMANDS,
+        "std_msgs/msg/UInt64",
+        LATCHED_QOS,
+        "diagnostic: number of motor commands refused as NaN/inf",
+        core=False,
+    ),
 )
 TOPIC_BY_NAME = {t.name: t for t in TOPICS}
 

@@ -234,3 +234,36 @@ class ScenarioParams(ParamGroup):
     )
     drop_height: float = param(0.08, "Drop scenario: initial toe height above the ground (m)", min=0.0)
     g: float = param(9.81, "Gravity (m/s^2)", min=0.0)
+
+
+TIMING_MODES = ("lockstep", "realtime")
+
+
+@dataclasses.dataclass(frozen=True)
+class NodeParams(ParamGroup):
+    """How the nodes run over DDS: timing mode, the plant's command watchdog and its robot backend."""
+
+    PREFIX: ClassVar[str] = "node"
+    mode: str = param(
+        "lockstep",
+        "'lockstep': the plant owns simulated time and waits for the command of every sample (deterministic);"
+        " 'realtime': every node on its own wall-clock timer at timing.control_rate_hz",
+        choices=TIMING_MODES,
+    )
+    command_timeout: float = param(
+        0.02,
+        "Realtime watchdog (s): a command older than this (by its stamp) is stale; the plant applies 0 N",
+        min=0.0,
+        min_exclusive=True,
+        max=10.0,
+    )
+    backend: str = param(
+        "sim", "Robot interface behind the plant node: 'sim' or a 'hopper.robot_interfaces' entry point name"
+    )
+    resend_period: float = param(
+        0.2,
+        "Lockstep: wall-clock seconds without the awaited command before the plant publishes sample k again",
+        min=0.0,
+        min_exclusive=True,
+        max=60.0,
+    )

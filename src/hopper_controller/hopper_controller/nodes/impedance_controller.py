@@ -1,0 +1,163 @@
+"""``impedance_controller``: :meth:`HopperController.step` on the topic contract.
+
+Pairs the five state topics and the two reference topics of one sample by their stamp and publishes
+the motor command and alpha stamped like the sample.
+
+* ``lockstep``: event-driven; computes sample k as soon as state k and reference k are both in, once
+  (a re-sent sample gets the same command again, without stepping the law twice).
+* ``realtime``: a wall-clock timer at the control rate steps the law once per new state sample, with
+  the newest reference.
+
+Every group of :class:`ControllerConfig` is declared; its dynamic fields (gains, F_lim, alpha
+settings) may change at run time and reach the law through :meth:`HopperController.update`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import sys
+from typing import get_type_hints
+
+from geometry_msgs.msg import PoseStamped, TwistStamped, WrenchStamped
+from hopper_msgs.conversions import (
+    alpha_msg,
+    reference_from_messages,
+    stamp_ns,
+    state_from_messages,
+    to_stamp,
+    wrench,
+)
+from hopper_msgs.node_runtime import run_node
+from hopper_msgs.params import NodeParams, ParamGroup
+from hopper_msgs.ros_params import declare_groups, read_groups, watch_groups
+from hopper_msgs.types import ControlOutput, RobotState, ToeReference
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from std_msgs.msg import Float64
+
+from hopper_msgs import contract as c
+
+from ..controller import ControllerConfig, HopperController
+
+STATE_TYPES = (PoseStamped, TwistStamped, PoseStamped, TwistStamped, WrenchStamped)
+REFERENCE_TYPES = (PoseStamped, TwistStamped)
+
+
+def config_groups() -> dict[str, type[ParamGroup]]:
+    """``{ControllerConfig field: group class}``: every group the controller reads."""
+    hints = get_type_hints(ControllerConfig)
+    return {f.name: hints[f.name] for f in dataclasses.fields(ControllerConfig)}
+
+
+class SampleBuffer:
+    """Messages of several topics collected per stamp until every slot of a stamp is filled."""
+
+    def __init__(self, slots: int):
+        self.slots = slots
+        self.parts: dict[int, list] = {}
+
+    def put(self, ns: int, slot: int, msg: object) -> list | None:
+        row = self.parts.setdefault(ns, [None] * self.slots)
+        row[slot] = msg
+        return row if all(m is not None for m in row) else None
+
+    def drop_before(self, ns: int) -> None:
+        for old in [k for k in self.parts if k < ns]:
+            del self.parts[old]
+
+
+class ControllerNode(Node):
+    def __init__(self) -> None:
+        super().__init__("impedance_controller", namespace=c.NAMESPACE)
+        groups = config_groups()
+        classes = [*groups.values(), NodeParams]
+        runtime = [cls.PREFIX for name, cls in groups.items() if name != "timing"]
+        declare_groups(self, classes, runtime=runtime)
+        values = read_groups(self, classes)
+        self.field_of = {cls.PREFIX: name for name, cls in groups.items()}
+        self.controller = HopperController(ControllerConfig(**{n: values[cls.PREFIX] for n, cls in groups.items()}))
+        watch_groups(self, [groups[n] for n in groups if n != "timing"], self._on_params)
+        self.lockstep = values["node"].mode == "lockstep"
+        if self.lockstep:
+            self.set_parameters([Parameter("use_sim_time", value=True)])
+        self._cmd_pub = self.create_publisher(WrenchStamped, c.MOTOR_COMMAND, c.COMMAND_QOS)
+        self._alpha_pub = self.create_publisher(Float64, c.ALPHA, c.COMMAND_QOS)
+        self.states, self.refs = SampleBuffer(5), SampleBuffer(2)
+        self.last: ControlOutput | None = None
+        self.last_ns = -1
+        self.latest_state: RobotState | None = None
+        self.latest_ref: ToeReference | None = None
+        for slot, (topic, kind) in enumerate(zip(c.STATE_TOPICS, STATE_TYPES, strict=True)):
+            self.create_subscription(kind, topic, lambda m, s=slot: self._on_state(s, m), c.SENSOR_QOS)
+        for slot, (topic, kind) in enumerate(zip(c.REFERENCE_TOPICS, REFERENCE_TYPES, strict=True)):
+            self.create_subscription(kind, topic, lambda m, s=slot: self._on_ref(s, m), c.SENSOR_QOS)
+        if not self.lockstep:
+            period = values["timing"].period
+            self.create_timer(period, self._tick, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.get_logger().info(f"mode '{values['controller'].mode}', {values['node'].mode}")
+
+    def _on_params(self, changed: dict[str, ParamGroup]) -> None:
+        self.controller.update(**{self.field_of[p]: g for p, g in changed.items()})
+        self.get_logger().info("parameters changed: " + ", ".join(sorted(changed)))
+
+    def _on_state(self, slot: int, msg) -> None:
+        ns = stamp_ns(msg.header.stamp)
+        row = self.states.put(ns, slot, msg)
+        if row is None:
+            return
+        self.latest_state = state_from_messages(*row)
+        if self.lockstep:
+            self._lockstep(ns)
+        else:
+            self.states.drop_before(ns + 1)
+
+    def _on_ref(self, slot: int, msg) -> None:
+        ns = stamp_ns(msg.header.stamp)
+        row = self.refs.put(ns, slot, msg)
+        if row is None:
+            return
+        self.latest_ref = reference_from_messages(*row)
+        if self.lockstep:
+            self._lockstep(ns)
+        else:
+            self.refs.drop_before(ns + 1)
+
+    def _lockstep(self, ns: int) -> None:
+        if ns == self.last_ns and self.last is not None:
+            self._publish(self.last)  # the plant re-sent the sample: same answer, law not stepped
+            return
+        if ns < self.last_ns or ns not in self.states.parts or ns not in self.refs.parts:
+            return
+        srow, rrow = self.states.parts[ns], self.refs.parts[ns]
+        if None in srow or None in rrow:
+            return
+        self._compute(state_from_messages(*srow), reference_from_messages(*rrow), ns)
+        self.states.drop_before(ns)
+        self.refs.drop_before(ns)
+
+    def _tick(self) -> None:
+        """Realtime: step once per new state sample, with the newest reference."""
+        st, ref = self.latest_state, self.latest_ref
+        if st is None or ref is None:
+            return
+        ns = stamp_ns(to_stamp(st.t))
+        if ns > self.last_ns:
+            self._compute(st, ref, ns)
+
+    def _compute(self, st: RobotState, ref: ToeReference, ns: int) -> None:
+        self.last = self.controller.step(st, ref)
+        self.last_ns = ns
+        self._publish(self.last)
+
+    def _publish(self, out: ControlOutput) -> None:
+        self._cmd_pub.publish(wrench(out.t, out.f_motor))
+        self._alpha_pub.publish(alpha_msg(out.alpha))
+
+
+def main(argv: list[str] | None = None) -> int:
+    return run_node("impedance_controller", ControllerNode, argv)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
