@@ -14,7 +14,7 @@ import sys
 
 from hopper_msgs.params import ParamError
 
-VERBS = ("sim",)
+VERBS = ("sim", "run", "launch")
 """Verb modules, in the order ``hopper --help`` lists them."""
 
 
