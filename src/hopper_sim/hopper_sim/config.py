@@ -9,7 +9,15 @@ from typing import Any
 
 from hopper_controller.controller import ControllerConfig
 from hopper_controller.params import AlphaParams, ControllerParams, ImpedanceParams, ReferenceParams
-from hopper_msgs.params import ParamGroup, ScenarioParams, Schema, TimingParams, parse_assignment, read_params_file
+from hopper_msgs.params import (
+    NodeParams,
+    ParamGroup,
+    ScenarioParams,
+    Schema,
+    TimingParams,
+    parse_assignment,
+    read_params_file,
+)
 
 from .params import BallParams, RobotParams, SimParams
 
@@ -27,6 +35,7 @@ class RunConfig:
     impedance: ImpedanceParams = ImpedanceParams()
     alpha: AlphaParams = AlphaParams()
     reference: ReferenceParams = ReferenceParams()
+    node: NodeParams = NodeParams()
 
     def controller_config(self) -> ControllerConfig:
         return ControllerConfig(self.timing, self.controller, self.impedance, self.alpha)
