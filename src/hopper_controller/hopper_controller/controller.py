@@ -13,8 +13,9 @@ from hopper_msgs.params import TimingParams
 from hopper_msgs.types import ControlOutput, RobotState, ToeReference
 
 from .alpha import AlphaLaw
+from .force_limit import ForceLimiter, ForceLimitState
 from .impedance import ImpedanceLaw
-from .params import AlphaParams, ControllerParams, ImpedanceParams
+from .params import AlphaParams, ControllerParams, ForceLimitParams, ImpedanceParams
 
 
 @dataclass(frozen=True)
@@ -25,6 +26,7 @@ class ControllerConfig:
     controller: ControllerParams
     impedance: ImpedanceParams
     alpha: AlphaParams
+    force_limit: ForceLimitParams = ForceLimitParams()
 
 
 class HopperController:
@@ -32,7 +34,11 @@ class HopperController:
 
     * ``paper``: alpha from Eq. 25 (:class:`AlphaLaw`), the literal law of the paper.
     * ``alpha_fixed``: alpha = ``controller.alpha_fixed`` (1: no force control).
-    * ``force_limit``: the force-limiting mode.
+    * ``force_limit``: the force-limiting mode (:mod:`.force_limit`): an admittance loop shifts the
+      reference flow the same impedance law tracks; F_lim is ``alpha.f_lim``.
+
+    ``last_state`` is the force-limiting mode's :class:`ForceLimitState` of the last sample (None in
+    the other modes), for figures and diagnostics.
     """
 
     def __init__(self, config: ControllerConfig):
@@ -40,22 +46,31 @@ class HopperController:
         period = config.timing.period
         self.impedance = ImpedanceLaw(config.impedance, period)
         self.alpha_law = AlphaLaw(config.alpha, period)
+        self.force_limiter = ForceLimiter(config.force_limit, period)
+        self.last_state: ForceLimitState | None = None
 
     def reset(self) -> None:
         self.impedance.reset()
         self.alpha_law.reset()
+        self.force_limiter.reset()
+        self.last_state = None
 
     def update(self, **groups: object) -> None:
         """Swap parameter groups at run time (keeps the controller's internal state)."""
         self.config = replace(self.config, **groups)
         self.impedance.params = self.config.impedance
         self.alpha_law.params = self.config.alpha
+        self.force_limiter.params = self.config.force_limit
 
     def step(self, state: RobotState, ref: ToeReference) -> ControlOutput:
         mode = self.config.controller.mode
+        f_ref = ref.v
         if mode == "alpha_fixed":
             alpha = self.config.controller.alpha_fixed
+        elif mode == "force_limit":
+            self.last_state = self.force_limiter.step(state, ref, self.config.alpha.f_lim)
+            f_ref, alpha = self.last_state.f_ref, self.last_state.alpha
         else:
             alpha = self.alpha_law.step(state.f_contact)
-        f_motor = self.impedance.step(ref.v, state.v_b, state.v_t, alpha)
+        f_motor = self.impedance.step(f_ref, state.v_b, state.v_t, alpha)
         return ControlOutput(state.t, f_motor, alpha)

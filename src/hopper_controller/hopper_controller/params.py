@@ -71,3 +71,30 @@ class ReferenceParams(ParamGroup):
     frequency_hz: float = param(
         1.0, "Hop frequency (Hz); Eq. 26 uses 1 (sin(2 pi t + pi))", min=0.0, min_exclusive=True
     )
+
+
+@dataclass(frozen=True)
+class ForceLimitParams(ParamGroup):
+    """Admittance loop of the force-limiting mode (controller.mode 'force_limit'; F_lim is alpha.f_lim).
+
+    f_ref = yield_ratio v_t + admittance_gain (F - F_lim) + admittance_integral_gain int (F - F_lim) dt
+    while the body falls after touchdown (hopper_controller/force_limit.py).
+    """
+
+    PREFIX: ClassVar[str] = "force_limit"
+    admittance_gain: float = param(
+        0.02, "k_f: reference flow per newton of force error F - F_lim (m/s per N)", min=0.0, max=1.0, dynamic=True
+    )
+    admittance_integral_gain: float = param(
+        3.0, "k_i: reference flow per N s of integrated force error (m/s per N s)", min=0.0, max=100.0, dynamic=True
+    )
+    yield_ratio: float = param(
+        0.5,
+        "beta: share of the measured toe velocity the reference follows (0: stiff toe, 1: pure force loop)",
+        min=0.0,
+        max=1.0,
+        dynamic=True,
+    )
+    contact_force_n: float = param(
+        1.0, "Force-sensor reading that counts as touchdown (N)", min=0.0, dynamic=True
+    )

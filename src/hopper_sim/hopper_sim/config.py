@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from hopper_controller.controller import ControllerConfig
-from hopper_controller.params import AlphaParams, ControllerParams, ImpedanceParams, ReferenceParams
+from hopper_controller.params import AlphaParams, ControllerParams, ForceLimitParams, ImpedanceParams, ReferenceParams
 from hopper_msgs.params import (
     NodeParams,
     ParamGroup,
@@ -35,10 +35,11 @@ class RunConfig:
     impedance: ImpedanceParams = ImpedanceParams()
     alpha: AlphaParams = AlphaParams()
     reference: ReferenceParams = ReferenceParams()
+    force_limit: ForceLimitParams = ForceLimitParams()
     node: NodeParams = NodeParams()
 
     def controller_config(self) -> ControllerConfig:
-        return ControllerConfig(self.timing, self.controller, self.impedance, self.alpha)
+        return ControllerConfig(self.timing, self.controller, self.impedance, self.alpha, self.force_limit)
 
     def as_dict(self) -> dict[str, Any]:
         """Flat ``{"group.field": value}`` of every parameter."""
