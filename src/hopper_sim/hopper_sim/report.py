@@ -220,8 +220,9 @@ def _yes(flag: bool) -> str:
     return "yes" if flag else "no"
 
 
-def _hop_landing_peaks(log: RunLog, cfg: RunConfig) -> tuple[list[float], list[float], float]:
-    """Per landing: sampled peak, in-period peak; share of stance samples with the body on its stop."""
+def _hop_landing_peaks(log: RunLog, cfg: RunConfig) -> tuple[list[float], list[float], float, float]:
+    """Per landing: sampled peak, in-period peak; share of stance samples with the body on its stop and
+    body-stop impacts per landing."""
     m = run_metrics(vars(log), "hop", limits(cfg))
     in_period = []
     for lg in m.landings:
@@ -229,53 +230,70 @@ def _hop_landing_peaks(log: RunLog, cfg: RunConfig) -> tuple[list[float], list[f
         e = len(log.t) if lg.liftoff_s is None else int(np.searchsorted(log.t, lg.liftoff_s))
         in_period.append(float(log.f_peak[s:e].max()))
     stance = log.z_t <= 0.0
-    on_stop = float(np.mean(log.z_b[stance] <= cfg.robot.z_bls)) if stance.any() else 0.0
-    return [lg.peak_n for lg in m.landings], in_period, on_stop
+    on = log.z_b <= cfg.robot.z_bls
+    on_stop = float(np.mean(on[stance])) if stance.any() else 0.0
+    impacts = int(np.count_nonzero(on[1:] & ~on[:-1]))
+    return [lg.peak_n for lg in m.landings], in_period, on_stop, impacts / max(1, len(m.landings))
 
 
 def claim1(cfg: RunConfig) -> dict[str, str]:
     """(1) periodic hopping, Table 3 gains: alpha ~ 1, later peaks ~107 N with or without alpha."""
-    rows, later = [], {}
-    for mode in MODES:
-        c, log = run(cfg, **{"scenario.name": "hop", "controller.mode": mode, "sim.duration": 5.0})
-        sampled, in_period, on_stop = _hop_landing_peaks(log, c)
-        later[mode] = float(np.mean(sampled[1:]))
+    cases = [(mode, 1000.0, 5.0) for mode in MODES] + [("paper", CONTINUOUS_RATE_HZ, 2.1)]
+    rows, later, stats = [], {}, {}
+    for mode, rate, duration in cases:
+        values = {"scenario.name": "hop", "controller.mode": mode, "sim.duration": duration}
+        c, log = run(cfg, **values, **{"timing.control_rate_hz": rate})
+        sampled, in_period, on_stop, impacts = _hop_landing_peaks(log, c)
+        key = mode if rate == 1000.0 else "paper_fast"
+        later[key] = float(np.mean(in_period[1:]))
+        stats[key] = (float(log.alpha.min()), on_stop, impacts)
         rows.append(
             [
-                mode,
-                f"{float(log.alpha.min()):.4f}",
+                f"{mode} @ {rate / 1000:g} kHz",
+                f"{stats[key][0]:.4f}",
                 ", ".join(f"{x:.1f}" for x in sampled),
                 ", ".join(f"{x:.1f}" for x in in_period),
-                f"{later[mode]:.1f}",
+                f"{later[key]:.1f}",
                 f"{100 * on_stop:.0f} %",
+                f"{impacts:.1f}",
             ]
         )
-        if mode == "paper":
-            alpha_min = float(log.alpha.min())
-    header = ["mode", "alpha min", "landing peaks N (sampled)", "in-period peaks N", "later mean N", "stance on stop"]
+    header = ["run", "alpha min", "landing peaks N (sampled)", "in-period peaks N", "later mean N",
+              "stance on stop", "stop impacts per hop"]
+    return {"claim1": _table(header, rows), "claim1_verdict": _claim1_verdict(later, stats)}
+
+
+def _claim1_verdict(later: dict[str, float], stats: dict[str, tuple[float, float, float]]) -> str:
+    alpha_min, on_stop, impacts = stats["paper"]
     diff = abs(later["paper"] - later["alpha_fixed"]) / later["alpha_fixed"]
-    near = abs(later["paper"] - PAPER_PEAK_N) / PAPER_PEAK_N < 0.10
-    verdict = (
-        f"**Verified in substance{'' if near else ', the number differs'}.** alpha min {alpha_min:.3f}; later "
-        f"landings {later['paper']:.1f} N with Eq. 25 and {later['alpha_fixed']:.1f} N with alpha = 1 "
-        f"({100 * diff:.1f} % apart)"
-        + ("" if near else f", not about {PAPER_PEAK_N:.0f} N")
-        + "; the body sits on its lower stop for most of every stance."
-    )
-    return {"claim1": _table(header, rows), "claim1_verdict": verdict}
+    fast_near = abs(later["paper_fast"] - PAPER_PEAK_N) / PAPER_PEAK_N < 0.05
+    parts = [
+        f"alpha barely leaves 1: **{'verified' if alpha_min > 0.95 else 'refuted'}** (min {alpha_min:.3f});",
+        f"same peaks with or without alpha modulation: **{'verified' if diff < 0.05 else 'refuted'}** "
+        f"({later['paper']:.1f} N vs {later['alpha_fixed']:.1f} N, {100 * diff:.1f} % apart);",
+        f"about {PAPER_PEAK_N:.0f} N: **{'verified' if fast_near else 'not reproduced'} for a fast controller** "
+        f"({later['paper_fast']:.1f} N at 100 kHz), {later['paper']:.1f} N at 1 kHz (claim 4);",
+        f"the body rests on its lower stop: **{'verified' if on_stop > 0.5 else 'refuted as worded'}**: it "
+        f"{'rests' if on_stop > 0.5 else 'bounces off'} its spring-damper stop ({impacts:.1f} impacts per hop, "
+        f"on it {100 * on_stop:.0f} % of the stance); the conclusion holds: with 1 - alpha <= "
+        f"{1 - alpha_min:.3f} the body term (1 - alpha) v_b of Eq. 18 has no lever.",
+    ]
+    return "\n".join(f"- {p}" for p in parts)
 
 
 def claim2(cfg: RunConfig) -> dict[str, str]:
     """(2) drops of 0.1-0.5 m: Eq. 25 behaves like alpha = 1, the body falls onto its stop."""
-    rows, like, hits = [], True, True
+    rows, like, hits, amin = [], True, True, 1.0
     for h in (0.1, 0.2, 0.3, 0.5):
         cp, lp = drop(cfg, h, "paper")
         _, la = drop(cfg, h, "alpha_fixed")
-        dz = float(np.max(np.abs(lp.z_b - la.z_b)))
+        on = (lp.z_b <= cp.robot.z_bls) | (la.z_b <= cp.robot.z_bls)
+        first = int(np.argmax(on)) if on.any() else len(lp.t)
+        dz = float(np.max(np.abs(lp.z_b[:first] - la.z_b[:first])))
         hit_p, hit_a = check_landing(lp, cp).limiter_hit, check_landing(la, cp).limiter_hit
-        hit_t = float(lp.t[np.argmax(lp.z_b <= cp.robot.z_bls)]) if (lp.z_b <= cp.robot.z_bls).any() else None
         like &= dz < 0.005
         hits &= hit_p and hit_a
+        amin = min(amin, float(lp.alpha.min()))
         rows.append(
             [
                 f"{h:.2f}",
@@ -285,7 +303,7 @@ def claim2(cfg: RunConfig) -> dict[str, str]:
                 f"{1000 * dz:.2f}",
                 _yes(hit_p),
                 _yes(hit_a),
-                _n(hit_t, 3),
+                _n(float(lp.t[first]) if first < len(lp.t) else None, 3),
             ]
         )
     header = [
@@ -293,16 +311,15 @@ def claim2(cfg: RunConfig) -> dict[str, str]:
         "alpha min",
         "peak N (Eq. 25)",
         "peak N (alpha=1)",
-        "max body diff mm",
+        "max body diff before the stop mm",
         "stop hit (Eq. 25)",
         "stop hit (alpha=1)",
         "body on stop at s",
     ]
-    ok = like and hits
     verdict = (
-        f"**{'Verified' if ok else 'Refuted'}.** Body trajectories of Eq. 25 and alpha = 1 "
-        f"{'agree within 5 mm' if like else 'differ by more than 5 mm'}; the body "
-        f"{'hits its lower stop in every drop' if hits else 'does not always reach its stop'}."
+        f"**{'Verified' if like and hits else 'Refuted'}.** alpha >= {amin:.3f}; until the body reaches its stop "
+        f"the Eq. 25 and alpha = 1 body trajectories {'agree within 5 mm' if like else 'differ by more than 5 mm'}; "
+        f"the body {'hits its lower stop in every drop' if hits else 'does not always reach its stop'}."
     )
     return {"claim2": _table(header, rows), "claim2_verdict": verdict}
 
@@ -360,14 +377,21 @@ def claim4(cfg: RunConfig) -> dict[str, str]:
                      f"{100 * (zoh1 / fast - 1):+.1f} %"])
     header = ["landing", "100 kHz peak N", "1 kHz peak N", "1 kHz + 1 delay N", "1 kHz vs 100 kHz",
               "delayed vs 100 kHz"]
-    lo, hi = 100 * (min(ratios) - 1), 100 * (max(ratios) - 1)
-    if lo >= 20.0:
+    literal = ratios[: 2 * 3]
+    zoh = [100 * (r - 1) for r in literal[0::2]]
+    late = [100 * (r - 1) for r in literal[1::2]]
+    if min(late) >= 20.0 and min(zoh) >= 20.0:
         word = "Verified"
-    elif hi < 20.0:
+    elif max(zoh) < 20.0 and max(late) < 20.0:
         word = "Refuted"
     else:
         word = "Partly verified"
-    verdict = f"**{word}.** Peaks at 1 kHz differ from the 100 kHz proxy by {lo:+.1f} % to {hi:+.1f} %."
+    verdict = (
+        f"**{word}.** Literal law: the 1 kHz zero-order hold alone raises the landing peaks by {min(zoh):+.1f} % to "
+        f"{max(zoh):+.1f} % over the 100 kHz proxy; with the one-sample command delay of a real-time loop by "
+        f"{min(late):+.1f} % to {max(late):+.1f} %. The force-limiting mode: {100 * (ratios[6] - 1):+.1f} % and "
+        f"{100 * (ratios[7] - 1):+.1f} %."
+    )
     return {"claim4": _table(header, rows), "claim4_verdict": verdict}
 
 
@@ -446,11 +470,14 @@ def generate_blocks(cfg: RunConfig | None = None) -> dict[str, str]:
 
 # --- the document --------------------------------------------------------------------------------
 
-BLOCK = re.compile(r"(<!-- generated: (?P<name>[\w-]+) -->\n)(?P<body>.*?)(\n<!-- /generated: (?P=name) -->)", re.S)
+BLOCK = re.compile(
+    r"(<!-- generated: (?P<name>[\w-]+) -->\n)(?P<body>(?:.*?\n)?)(<!-- /generated: (?P=name) -->)", re.S
+)
 
 
 def read_blocks(text: str) -> dict[str, str]:
-    return {m["name"]: m["body"] for m in BLOCK.finditer(text)}
+    """The body of every generated block, by name (without its last newline)."""
+    return {m["name"]: m["body"].removesuffix("\n") for m in BLOCK.finditer(text)}
 
 
 def update_document(text: str, blocks: dict[str, str]) -> str:
@@ -458,7 +485,7 @@ def update_document(text: str, blocks: dict[str, str]) -> str:
     missing = set(blocks) - set(read_blocks(text))
     if missing:
         raise ValueError(f"document lacks generated blocks: {', '.join(sorted(missing))}")
-    return BLOCK.sub(lambda m: m[1] + blocks[m["name"]] + m[4], text)
+    return BLOCK.sub(lambda m: m[1] + blocks.get(m["name"], m["body"].removesuffix("\n")) + "\n" + m[4], text)
 
 
 # --- figures -------------------------------------------------------------------------------------
@@ -477,7 +504,11 @@ def write_figures(cfg: RunConfig | None = None, out: Path = FIGURES, h: float = 
     c0, l0 = runs["force_limit"]
     td = float(l0.t[np.flatnonzero(l0.z_t <= 0.0)[0]])
     f_lim = cfg.alpha.f_lim
-    labels = {"paper": "Eq. 25 (paper, literal)", "alpha_fixed": "alpha = 1", "force_limit": "force_limit mode"}
+    labels = {
+        "paper": "Eq. 25 (paper, literal)",
+        "alpha_fixed": "alpha = 1 (on top of Eq. 25)",
+        "force_limit": "force_limit mode",
+    }
     paths = []
 
     fig, ax = plt.subplots(figsize=(7, 3.8), dpi=90)

@@ -14,7 +14,7 @@ import sys
 
 from hopper_msgs.params import ParamError
 
-VERBS = ("sim", "run", "launch")
+VERBS = ("sim", "run", "launch", "report")
 """Verb modules, in the order ``hopper --help`` lists them."""
 
 
