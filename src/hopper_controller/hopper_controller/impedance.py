@@ -26,9 +26,13 @@ class ImpedanceLaw:
 
     def step(self, v_ref: float, v_b: float, v_t: float, alpha: float) -> float:
         """Motor force F_m (N, + on the toe) for one sample."""
-        p, dt = self.params, self.period
+        p = self.params
+        dt = self.period
         f1 = v_ref + (1.0 - alpha) * v_b - v_t
-        last = f1 if self._last is None else self._last
+        last = self._last
+        if last is None:
+            last = f1
         self._last = f1
-        self.integral += dt * f1
-        return p.mu_h * (p.m_c * (f1 - last) / dt + p.r_c * f1 + p.k_c * self.integral)
+        integral = self.integral + dt * f1
+        self.integral = integral
+        return p.mu_h * (p.m_c * (f1 - last) / dt + p.r_c * f1 + p.k_c * integral)

@@ -13,6 +13,10 @@ SWITCH_TOL = 1e-12
 """|sin| below this counts as 0 in swi(sin(.), 0) = 1 for sin >= 0, so t = 0, 1/2, 1, ... switch on
 regardless of the sign of the rounding error in sin(2 pi t + pi)."""
 
+_PI = math.pi
+_TWO_PI = 2.0 * math.pi
+_sin, _cos = math.sin, math.cos
+
 
 def hop_reference(t: float, ref: ReferenceParams) -> ToeReference:
     """Eq. 26-27: y = 2A sin(2 pi f t + pi) swi, y' = 4 A pi f cos(2 pi f t + pi) swi.
@@ -21,12 +25,13 @@ def hop_reference(t: float, ref: ReferenceParams) -> ToeReference:
     At t = 0 (and every integer period) swi = 1 and y' = -4 pi A f: the toe lands at that speed,
     which is the paper's 'first impact'; at half periods y' = +4 pi A f (lift-off).
     """
-    phase = 2.0 * math.pi * ((t * ref.frequency_hz) % 1.0) + math.pi
-    s = math.sin(phase)
+    freq = ref.frequency_hz
+    phase = _TWO_PI * ((t * freq) % 1.0) + _PI
+    s = _sin(phase)
     if s < -SWITCH_TOL:
         return ToeReference(t, 0.0, 0.0)
-    w = 2.0 * math.pi * ref.frequency_hz
-    return ToeReference(t, 2.0 * ref.amplitude * max(s, 0.0), 2.0 * ref.amplitude * w * math.cos(phase))
+    two_a = 2.0 * ref.amplitude
+    return ToeReference(t, two_a * s if s > 0.0 else 0.0, two_a * (_TWO_PI * freq) * _cos(phase))
 
 
 def drop_reference(t: float, scenario: ScenarioParams) -> ToeReference:

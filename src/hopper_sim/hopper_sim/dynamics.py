@@ -100,6 +100,8 @@ class PointMass:
         """Free flight is certain while z stays above every floor ..."""
         self._ceiling_bottom = (min(ceilings) if ceilings else math.inf) - FREE_MARGIN
         """... and below every ceiling (whatever the contact law)."""
+        self._phi0_h = math.nan
+        self._phi0 = (1.0, 0.0, 0.0, 1.0)
 
     def mode(self) -> int:
         """Index of the stop in contact (-1 if free), from the current state."""
@@ -169,12 +171,10 @@ class PointMass:
         Returns the peak |force| of ``stops[0]`` over the steps and a bit mask of the modes seen at the
         step ends (bit ``mode + 1``). Fast paths with the very same arithmetic (bit-identical results):
         a free flight whose parabola stays clear of every stop over the whole span skips the mode
-        checks; a step that keeps its mode is propagated inline; only a step with a mode switch calls
-        :meth:`advance` (event location)."""
+        checks; otherwise :meth:`_stepwise`."""
         z, v = self.z, self.v
         floor_top, ceiling_bottom = self._floor_top, self._ceiling_bottom
         if floor_top < z < ceiling_bottom:  # clear of every stop: free whatever the contact law
-            mode = -1
             acc = f / self.m
             span = n * h
             if floor_top < z + v * span + 0.5 * acc * span * span < ceiling_bottom and (
@@ -186,25 +186,21 @@ class PointMass:
                     z, v = z + v * h + step, v + dv
                 self.z, self.v = z, v
                 return 0.0, 1
-        else:
-            mode = self._mode_of(z, v)
+        return self._stepwise(f, h, n)
+
+    def _stepwise(self, f: float, h: float, n: int) -> tuple[float, int]:
+        """:meth:`advance_period` step by step: a step that keeps its mode is the inline closed form
+        (the arithmetic of :meth:`_propagate`), a step with a mode switch is :meth:`advance`."""
+        z, v = self.z, self.v
+        mode = self._mode_of(z, v)
         peak = 0.0
         seen = 0
-        phi_mode, phi = -2, (1.0, 0.0, 0.0, 1.0)
+        _, p0, side0, k0, r0, uni0 = self._stop_data[0] if self._stop_data else (0, 0.0, 1, 1.0, 0.0, False)
+        z_eq0 = p0 + f / k0
+        phi0 = self._phi0 if h == self._phi0_h or not self._stop_data else self._cache_phi0(h)
         for _ in range(n):
-            if mode < 0:
-                acc = f / self.m
-                z1, v1 = z + v * h + 0.5 * acc * h * h, v + acc * h
-                if self._mode_of(z1, v1) < 0:
-                    z, v = z1, v1
-                    seen |= 1
-                    continue
-            elif mode == 0:  # in contact with the watched stop: _mode_of inlined (stop 0 is checked first)
-                if phi_mode != 0:
-                    phi_mode, phi = 0, self._transition(0, h)
-                    _, p0, side0, k0, r0, uni0 = self._stop_data[0]
-                    z_eq0 = p0 + f / k0
-                a11, a12, a21, a22 = phi
+            if mode == 0:  # on the watched stop (the ground): _mode_of inlined, stop 0 is checked first
+                a11, a12, a21, a22 = phi0
                 x = z - z_eq0
                 z1, v1 = z_eq0 + a11 * x + a12 * v, a21 * x + a22 * v
                 if side0 * (p0 - z1) >= 0.0:
@@ -216,18 +212,19 @@ class PointMass:
                             peak = force
                         seen |= 2
                         continue
+            elif mode < 0:
+                acc = f / self.m
+                z1, v1 = z + v * h + 0.5 * acc * h * h, v + acc * h
+                if self._mode_of(z1, v1) < 0:
+                    z, v = z1, v1
+                    seen |= 1
+                    continue
             else:
-                _, p, _, k, _, _ = self._stop_data[mode]
-                if phi_mode != mode:
-                    phi_mode, phi = mode, self._transition(mode, h)
-                a11, a12, a21, a22 = phi
-                z_eq = p + f / k
-                x = z - z_eq
-                z1, v1 = z_eq + a11 * x + a12 * v, a21 * x + a22 * v
+                self.z, self.v = z, v
+                z1, v1 = self._propagate(mode, f, h)
                 if self._mode_of(z1, v1) == mode:
                     z, v = z1, v1
-                    watched = self._stop_data[0]
-                    peak = max(peak, _force_abs(watched, z, v))
+                    peak = max(peak, _force_abs(self._stop_data[0], z, v))
                     seen |= 1 << (mode + 1)
                     continue
             self.z, self.v = z, v
@@ -237,6 +234,12 @@ class PointMass:
             seen |= 1 << (mode + 1)
         self.z, self.v = z, v
         return peak, seen
+
+    def _cache_phi0(self, h: float) -> tuple[float, float, float, float]:
+        """The transition of stop 0 over ``h``, kept for the next periods (h rarely changes)."""
+        self._phi0_h = h
+        self._phi0 = self._transition(0, h)
+        return self._phi0
 
     def _locate_switch(self, mode: int, f: float, span: float) -> float:
         """Smallest time in (0, span] after which the mode differs from ``mode`` (bisection)."""
