@@ -12,6 +12,8 @@ mass is then a linear system in every contact mode, and its motion has a closed 
 lift-off, and for the unilateral law the instant the force would turn negative) by bisection on the
 closed form, so the only approximation is the 1e-12 s event tolerance: the result does not depend on
 the step size (the tests show it), and stiff contacts such as the ball's k = 1e6 N/m need no tiny steps.
+:meth:`PointMass.advance_period` takes the sub-steps of one control period at once with fast paths
+whose arithmetic is that of :meth:`PointMass.advance`, so results are bit-identical (tested).
 """
 
 from __future__ import annotations
