@@ -9,8 +9,9 @@ QoS (the reasons are part of the contract):
   plant waits for the command of every sample, so no sample may be lost; and the recorder must see
   every 1 kHz sample. Depth 100 rides out 100 ms of a slow subscriber. A BEST_EFFORT subscriber
   (e.g. a visualiser with the sensor-data profile) still matches a RELIABLE publisher.
-* Motor command and alpha (:data:`COMMAND_QOS`): RELIABLE, KEEP_LAST 10, VOLATILE. A lost command
-  would stall lockstep; in realtime mode the plant only uses the newest, the depth is for recorders.
+* Motor command and alpha (:data:`COMMAND_QOS`): RELIABLE, KEEP_LAST 100, VOLATILE. A lost command
+  would stall lockstep; in realtime mode the plant only uses the newest, the depth is for recorders
+  (with 10, a recorder busy for 10 ms lost commands: KEEP_LAST lets the writer overwrite unacked ones).
   VOLATILE: a late-joining plant must never act on a stale command.
 * ``/clock`` (:data:`CLOCK_QOS`): RELIABLE, KEEP_LAST 10, matches the sim-time subscriptions of rclpy.
 * Diagnostics of the plant node (not part of what a hardware driver must meet): the applied motor
@@ -52,7 +53,7 @@ def _qos(depth: int) -> QoSProfile:
 
 
 SENSOR_QOS = _qos(100)
-COMMAND_QOS = _qos(10)
+COMMAND_QOS = _qos(100)
 CLOCK_QOS = _qos(10)
 LATCHED_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST,

@@ -260,6 +260,13 @@ class NodeParams(ParamGroup):
     backend: str = param(
         "sim", "Robot interface behind the plant node: 'sim' or a 'hopper.robot_interfaces' entry point name"
     )
+    min_subscribers: int = param(
+        1,
+        "Lockstep: the plant publishes sample 0 once every state topic has this many matched subscribers"
+        " (the controller, plus recorders that must see sample 0)",
+        min=0,
+        max=100,
+    )
     resend_period: float = param(
         0.2,
         "Lockstep: wall-clock seconds without the awaited command before the plant publishes sample k again",

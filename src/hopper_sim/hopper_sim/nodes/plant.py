@@ -4,8 +4,9 @@ Backend: :func:`hopper_sim.interface.backend_class` (``node.backend``, ``sim`` b
 
 * ``lockstep``: publishes /clock and the state of sample k (one stamp t_k), waits for the command
   stamped t_k, holds it over [t_k, t_k+1) (after ``timing.command_delay_samples`` samples, as the
-  offline loop), publishes k+1. Without the awaited command for ``node.resend_period`` (discovery,
-  a restarted controller) it publishes sample k again; no time passes meanwhile. It finishes after
+  offline loop), publishes k+1. Sample 0 goes out once the controller (and ``node.min_subscribers``
+  subscribers in all) are matched. Without the awaited command for ``node.resend_period`` (lost to discovery, a
+  restarted controller) it publishes sample k again; no time passes meanwhile. It finishes after
   ``sim.duration`` and exits 0.
 * ``realtime``: a wall-clock timer at the control rate holds the newest valid command over one
   period; a command older than ``node.command_timeout`` (by its stamp) gives 0 N and a throttled
@@ -82,6 +83,8 @@ class PlantNode(Node):
             self._delay = deque([0.0] * self.cfg.timing.command_delay_samples)
             self._k = 0
             self._finished = False
+            self._started = False
+            self._controller_seen: float | None = None
             self._published_at = time.monotonic()
             self.create_timer(node.resend_period, self._resend, clock=wall)
         else:
@@ -91,7 +94,8 @@ class PlantNode(Node):
             f"{node.mode} at {self.cfg.timing.control_rate_hz:g} Hz, backend '{node.backend}', "
             f"scenario '{self.cfg.scenario.name}'" + (f", {self._samples} samples" if self.lockstep else "")
         )
-        self._publish_state()
+        if not self.lockstep:
+            self._publish_state()
 
     def _publish_state(self) -> None:
         s = self.state
@@ -137,9 +141,30 @@ class PlantNode(Node):
         raise NodeFinished(0)
 
     def _resend(self) -> None:
-        if not self._finished and time.monotonic() - self._published_at >= self.cfg.node.resend_period:
+        if not self._started:
+            self._start_when_controlled()
+        elif not self._finished and time.monotonic() - self._published_at >= self.cfg.node.resend_period:
             self._publish_state()
             self._published_at = time.monotonic()
+
+    def _start_when_controlled(self) -> None:
+        """Lockstep: publish sample 0 one resend period after every state topic has
+        ``node.min_subscribers`` matched subscribers and a command publisher exists.
+
+        The settling period lets the other endpoints of the same participants match too.
+        """
+        now = time.monotonic()
+        matched = min(pub.get_subscription_count() for pub in self._state_pubs)
+        commanded = self.count_publishers(self.resolve_topic_name(c.MOTOR_COMMAND)) > 0
+        if matched < self.cfg.node.min_subscribers or not commanded:
+            self._controller_seen = None
+        elif self._controller_seen is None:
+            self._controller_seen = now
+            self.get_logger().info(f"{matched} subscriber(s) and a controller matched: starting")
+        elif now - self._controller_seen >= self.cfg.node.resend_period:
+            self._started = True
+            self._publish_state()
+            self._published_at = now
 
     def _tick(self) -> None:
         """Realtime: one control period with the newest valid command (0 N if it is stale)."""
