@@ -57,6 +57,7 @@
       mode: lockstep                # lockstep (plant owns time, deterministic) | realtime (wall timers)
       command_timeout: 0.02         # realtime watchdog (s): stale command -> 0 N motor force
       backend: sim                  # robot interface behind the plant node
+      min_subscribers: 1            # lockstep: start once each state topic has this many subscribers
       resend_period: 0.2            # lockstep: re-publish sample k after this long without its command
     bag:                            # the recorder (hopper bag record / ros2 run hopper_sim recorder)
       storage: mcap                 # mcap (Foxglove, PlotJuggler) | sqlite3
