@@ -19,6 +19,7 @@ from hopper_msgs.params import (
     read_params_file,
 )
 
+from .bag.params import BagParams
 from .params import BallParams, RobotParams, SimParams
 
 
@@ -37,6 +38,7 @@ class RunConfig:
     reference: ReferenceParams = ReferenceParams()
     force_limit: ForceLimitParams = ForceLimitParams()
     node: NodeParams = NodeParams()
+    bag: BagParams = BagParams()
 
     def controller_config(self) -> ControllerConfig:
         return ControllerConfig(self.timing, self.controller, self.impedance, self.alpha, self.force_limit)

@@ -151,3 +151,12 @@ def _align(path, by_stamp: dict[str, dict[int, float]], alpha: list[float], cmd_
         name = "alpha" if rel == ALPHA else STAMPED[rel][0]
         out[name] = np.array([by_stamp[rel][s] for s in stamps])
     return out
+
+
+def topic_types(path: str | Path) -> dict[str, tuple[str, list]]:
+    """``{topic: (msgtype, offered QoS profiles as rosbags Qos)}`` of a bag."""
+    reader = open_reader(path)
+    try:
+        return {c.topic: (c.msgtype, list(c.ext.offered_qos_profiles)) for c in reader.connections}
+    finally:
+        reader.close()

@@ -76,6 +76,10 @@ class BagWriter:
             offered_qos_profiles=[qos.to_rosbags()],
         )
 
+    def set_custom_data(self, key: str, value: str) -> None:
+        """A ``custom_data`` entry of the final ``metadata.yaml`` (set before :meth:`close`)."""
+        self._writer.set_custom_data(key, value)
+
     def write(self, topic: str, timestamp_ns: int, data: bytes) -> None:
         self._writer.write(self._connections[topic], timestamp_ns, data)  # type: ignore[arg-type]
         self.written += 1
