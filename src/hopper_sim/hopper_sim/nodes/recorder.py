@@ -32,6 +32,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import ParameterException
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile
 from rclpy.signals import SignalHandlerOptions
 
@@ -47,6 +48,11 @@ DRAIN_QUIET_S = 0.3
 """On stop: keep taking messages until none arrived for this long (wall seconds)."""
 DRAIN_MAX_S = 3.0
 COUNTS_KEY = "hopper.recorder"
+MATCH_CHECK_S = 0.1
+PROGRESS_S = 1.0
+MATCHED_PREFIX = "publishers matched on:"
+"""Log line (then the comma-separated relative topic names) a launcher can wait for."""
+PROGRESS_PREFIX = "recording: bag time"
 
 
 def message_class(type_name: str) -> type:
@@ -86,6 +92,8 @@ class RecorderNode(Node):
         groups = [hints[name] for name in RunConfig.__dataclass_fields__]
         declare_groups(self, groups)
         self.cfg = RunConfig(**read_groups(self, groups))
+        if self.cfg.node.mode == "lockstep" and self.cfg.node.backend == "sim":
+            self.set_parameters([Parameter("use_sim_time", value=True)])  # receive stamps in simulated time
         p: BagParams = self.cfg.bag
         topics = selected_topics(p, self.resolve_topic_name)
         out = Path(p.output) if p.output else default_output()
@@ -95,14 +103,34 @@ class RecorderNode(Node):
         self.writer = BagWriter(out, p.storage, {PARAMS_KEY: json.dumps(self.cfg.as_dict())})
         self.received: dict[str, int] = {}
         self.last_message = time.monotonic()
+        self.last_stamp = 0
+        self.subs = {}
         for t in topics:
             name = self.resolve_topic_name(t.name)
             self.writer.add_topic(name, t.type, qos_spec(t.qos))
             self.received[name] = 0
-            self.create_subscription(message_class(t.type), name, self._callback(name), self._qos(t.qos), raw=True)
+            self.subs[t.name] = self.create_subscription(
+                message_class(t.type), name, self._callback(name), self._qos(t.qos), raw=True
+            )
         self.writer.flush()  # topics and definitions on disk before the first message
-        self.create_timer(p.flush_period, self.writer.flush, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        wall = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(p.flush_period, self.writer.flush, clock=wall)
+        self.matched: set[str] = set()
+        self.create_timer(MATCH_CHECK_S, self._check_matched, clock=wall)
+        self.create_timer(PROGRESS_S, self._progress, clock=wall)
         self.get_logger().info(f"recording {len(topics)} topics to {out} ({p.storage})")
+
+    def _check_matched(self) -> None:
+        """Log the topics with matched publishers whenever that set changes (launchers wait for it)."""
+        now = {name for name, sub in self.subs.items() if sub.get_publisher_count() > 0}
+        if now != self.matched:
+            self.matched = now
+            self.get_logger().info(f"{MATCHED_PREFIX} {','.join(sorted(now))}")
+
+    def _progress(self) -> None:
+        n = sum(self.received.values())
+        if n:
+            self.get_logger().info(f"{PROGRESS_PREFIX} {self.last_stamp * 1e-9:.3f} s, {n} messages")
 
     @staticmethod
     def _qos(q: QoSProfile) -> QoSProfile:
@@ -117,7 +145,8 @@ class RecorderNode(Node):
         def on_message(data: bytes) -> None:
             self.received[name] += 1
             self.last_message = time.monotonic()
-            self.writer.write(name, self.get_clock().now().nanoseconds, data)
+            self.last_stamp = self.get_clock().now().nanoseconds
+            self.writer.write(name, self.last_stamp, data)
 
         return on_message
 

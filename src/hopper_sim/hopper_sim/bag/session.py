@@ -1,0 +1,126 @@
+"""Record one lockstep run over DDS: plant + reference + controller + recorder (``hopper demo``, tests).
+
+Start order, so the bag holds every sample from 0 on: recorder, reference and controller first; once
+the recorder logs that it is matched to the controller's and the reference's writers, the plant,
+told to wait for two subscribers per state topic (controller and recorder; ``extra_subscribers``
+more, e.g. a test client). When the plant has finished, controller and reference are stopped, then
+the recorder (SIGINT: it drains, closes the bag and reports received vs written).
+"""
+
+from __future__ import annotations
+
+import re
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..cli.launch import NODES, node_args, resolved_params
+from ..config import RunConfig
+from ..launching import NodeSet, node_command
+from ..nodes.recorder import MATCHED_PREFIX, PROGRESS_PREFIX
+
+MATCH_TIMEOUT_S = 60.0
+UPSTREAM = ("motor/force_command", "controller/alpha", "reference/toe_pose", "reference/toe_twist")
+"""Topics whose writers the recorder must have matched before the plant starts."""
+CLOSED = re.compile(r"received (\d+), written (\d+) messages")
+
+
+class SessionError(Exception):
+    """A node failed or did not get ready; the message says which (one line)."""
+
+
+@dataclass
+class Recording:
+    bag: Path
+    received: int
+    written: int
+    wall_s: float
+
+
+def _last(lines: list[str], prefix: str) -> str | None:
+    for line in reversed(lines):
+        if prefix in line:
+            return line.split(prefix, 1)[1].strip()
+    return None
+
+
+def recorder_matched(lines: list[str]) -> set[str]:
+    text = _last(lines, MATCHED_PREFIX)
+    return set(text.split(",")) if text else set()
+
+
+def recorder_progress(lines: list[str]) -> float | None:
+    """Bag time (s) of the recorder's latest progress line."""
+    text = _last(lines, PROGRESS_PREFIX)
+    return float(text.split(" s,")[0]) if text else None
+
+
+def _command(name: str, params: Path, cfg: RunConfig) -> list[str]:
+    if name == "recorder":
+        return node_command("hopper_sim", "recorder", node_args(params, cfg, "recorder"))
+    package, executable = next((p, e) for n, p, e in NODES if n == name)
+    return node_command(package, executable, node_args(params, cfg, name))
+
+
+def _wait(nodes: NodeSet, done: Callable[[], bool], timeout: float, what: str) -> None:
+    deadline = time.monotonic() + timeout
+    while not done():
+        dead = [ch for ch in nodes.children.values() if ch.returncode is not None]
+        if dead:
+            ch = dead[0]
+            tail = ch.lines[-1] if ch.lines else ""
+            raise SessionError(f"node '{ch.name}' exited with code {ch.returncode} while {what}: {tail}")
+        if time.monotonic() > deadline:
+            raise SessionError(f"timed out after {timeout:g} s while {what}")
+        time.sleep(0.05)
+
+
+def record_lockstep(
+    nodes: NodeSet,
+    cfg: RunConfig,
+    bag: Path,
+    workdir: Path,
+    extra_subscribers: int = 0,
+    progress: Callable[[float], None] | None = None,
+    run_timeout: float = 300.0,
+) -> Recording:
+    """Run ``cfg`` (lockstep) to the end with the recorder writing ``bag``; raise :class:`SessionError`."""
+    cfg = cfg.with_values(
+        {"node.mode": "lockstep", "node.min_subscribers": 2 + extra_subscribers, "bag.output": str(bag)}
+    )
+    params = resolved_params(cfg, workdir / "params.yaml")
+    start = time.monotonic()
+    for name in ("recorder", "reference", "controller"):
+        nodes.start(name, _command(name, params, cfg))
+    rec = nodes.children["recorder"]
+    _wait(nodes, lambda: set(UPSTREAM) <= recorder_matched(rec.lines), MATCH_TIMEOUT_S, "matching the recorder")
+    nodes.start("plant", _command("plant", params, cfg))
+    plant = nodes.children["plant"]
+
+    def finished() -> bool:
+        if progress is not None and (t := recorder_progress(rec.lines)) is not None:
+            progress(t)
+        return plant.returncode is not None
+
+    _wait_plant(nodes, finished, run_timeout)
+    if plant.returncode != 0:
+        raise SessionError(f"plant exited with code {plant.returncode}: {plant.lines[-1] if plant.lines else ''}")
+    for name in ("controller", "reference"):
+        nodes.stop(name)
+    rc = nodes.stop("recorder", timeout=15.0)
+    closed = CLOSED.search("\n".join(rec.lines[-5:]))
+    if rc != 0 or closed is None:
+        raise SessionError(f"recorder exited with code {rc}: {rec.lines[-1] if rec.lines else ''}")
+    return Recording(bag, int(closed.group(1)), int(closed.group(2)), time.monotonic() - start)
+
+
+def _wait_plant(nodes: NodeSet, finished: Callable[[], bool], timeout: float) -> None:
+    deadline = time.monotonic() + timeout
+    while not finished():
+        for ch in nodes.children.values():
+            if ch.name != "plant" and ch.returncode is not None:
+                raise SessionError(f"node '{ch.name}' exited with code {ch.returncode} during the run")
+        if time.monotonic() > deadline:
+            raise SessionError(f"lockstep run not finished after {timeout:g} s")
+        time.sleep(0.1)

@@ -1,0 +1,122 @@
+"""``hopper analyze BAG``: the metrics table of a recorded run (same function as ``hopper sim``),
+the Fig. 9 / Fig. 10 figures, and optionally the offline core's run with the bag's parameters."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from ..bag.reader import BagRun, read_run, run_config, run_log
+from ..bag.repair import BagError
+from ..config import RunConfig
+from ..metrics import Metrics, format_table, run_metrics
+from . import UserError
+from .common import write_json
+
+COMPARED = ("z_b", "v_b", "z_t", "v_t", "f_contact", "z_ref", "f_motor", "alpha")
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("analyze", help="metrics table and figures of a recorded bag")
+    p.add_argument("bag", help="bag directory (hopper bag record, hopper demo)")
+    p.add_argument("--metrics-json", metavar="PATH", help="write the metrics as JSON (as hopper sim)")
+    p.add_argument("--figures", metavar="DIR", help="write Fig. 9 and Fig. 10 as PNG into DIR")
+    p.add_argument(
+        "--compare-offline", action="store_true", help="run the offline core with the bag's parameters and overlay it"
+    )
+    p.set_defaults(func=run)
+
+
+def bag_metrics(run: BagRun, cfg: RunConfig) -> Metrics:
+    r = cfg.robot
+    return run_metrics(run.signals, cfg.scenario.name, (r.z_bls, r.z_bus, r.z_tus))
+
+
+def load(bag: str) -> tuple[BagRun, RunConfig]:
+    """The bag's signals and parameters, or a one-line :class:`UserError`."""
+    try:
+        run = read_run(bag)
+    except BagError as exc:
+        raise UserError(str(exc)) from None
+    if not run.params:
+        print(f"hopper analyze: warning: {bag} carries no run parameters; using the defaults", file=sys.stderr)
+    cfg, missing = run_config(run.params)
+    if run.params and missing:
+        names = ", ".join(missing)
+        print(f"hopper analyze: warning: parameters not in the bag, defaults used: {names}", file=sys.stderr)
+    return run, cfg
+
+
+def run(args: argparse.Namespace) -> int:
+    bag, cfg = load(args.bag)
+    metrics = bag_metrics(bag, cfg)
+    n = len(bag.signals["t"])
+    title = f"hopper analyze: {args.bag}: scenario {cfg.scenario.name}, mode {cfg.controller.mode}, {n} samples"
+    print(format_table(metrics, title))
+    doc = metrics.to_json(cfg.as_dict())
+    if args.compare_offline:
+        doc["compare_offline"] = compare_offline(bag, cfg, args.figures)
+    if args.metrics_json:
+        write_json(args.metrics_json, doc)
+    if args.figures:
+        from ..figures import hopper_figures
+
+        for path in hopper_figures(run_log(bag, cfg), cfg, Path(args.figures)):
+            print(f"figure: {path}")
+    return 0
+
+
+def compare_offline(bag: BagRun, cfg: RunConfig, figures: str | None) -> dict:
+    """Offline core over the bag's samples: prints its table and the largest difference per signal."""
+    from ..closed_loop import simulate
+
+    t = bag.signals["t"]
+    offline = simulate(cfg, duration=(int(round(t[-1] * cfg.timing.control_rate_hz)) + 1) * cfg.timing.period)
+    k = np.rint(t * cfg.timing.control_rate_hz).astype(int)
+    k = k[k < len(offline.t)]
+    diffs = {
+        name: float(np.max(np.abs(bag.signals[name][: len(k)] - getattr(offline, name)[k])))
+        for name in COMPARED
+        if name in bag.signals
+    }
+    r = cfg.robot
+    off_metrics = run_metrics(vars(offline), cfg.scenario.name, (r.z_bls, r.z_bus, r.z_tus))
+    print()
+    print(format_table(off_metrics, "offline core, same parameters (hopper sim)"))
+    print("largest |bag - offline| per signal: " + ", ".join(f"{n} {d:.3g}" for n, d in diffs.items()))
+    if figures:
+        print(f"figure: {overlay_figure(bag, offline, cfg, Path(figures))}")
+    return {"max_abs_diff": diffs, "offline": off_metrics.to_json({})}
+
+
+def overlay_figure(bag: BagRun, offline, cfg: RunConfig, directory: Path) -> Path:
+    """Bag (DDS run) against the offline core: ground force, toe, body, alpha."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    s = bag.signals
+    fig, axes = plt.subplots(4, 1, figsize=(8, 9), sharex=True)
+    for ax, name, label in zip(
+        axes,
+        ("f_contact", "z_t", "z_b", "alpha"),
+        ("ground force (N)", "toe z_t (m)", "body z_b (m)", "alpha"),
+        strict=True,
+    ):
+        ax.plot(offline.t, getattr(offline, name), color="0.6", lw=2.5, label="offline core")
+        ax.plot(s["t"], s[name], color="tab:blue", lw=0.9, label="bag (DDS)")
+        ax.set_ylabel(label)
+        ax.grid(True, alpha=0.3)
+    axes[0].axhline(cfg.alpha.f_lim, color="k", ls="--", lw=0.8)
+    axes[0].legend(loc="upper right", fontsize=8)
+    axes[0].set_title(f"Recorded run vs offline core, mode {cfg.controller.mode}")
+    axes[-1].set_xlabel("time (s)")
+    directory.mkdir(parents=True, exist_ok=True)
+    path = directory / "compare_offline.png"
+    fig.savefig(path, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    return path
