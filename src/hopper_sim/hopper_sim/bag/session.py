@@ -84,8 +84,12 @@ def record_lockstep(
     extra_subscribers: int = 0,
     progress: Callable[[float], None] | None = None,
     run_timeout: float = 300.0,
+    ready: Callable[[], bool] = lambda: True,
 ) -> Recording:
-    """Run ``cfg`` (lockstep) to the end with the recorder writing ``bag``; raise :class:`SessionError`."""
+    """Run ``cfg`` (lockstep) to the end with the recorder writing ``bag``; raise :class:`SessionError`.
+
+    ``ready``: polled with the recorder's matching before the plant starts (e.g. a test client's).
+    """
     cfg = cfg.with_values(
         {"node.mode": "lockstep", "node.min_subscribers": 2 + extra_subscribers, "bag.output": str(bag)}
     )
@@ -94,7 +98,8 @@ def record_lockstep(
     for name in ("recorder", "reference", "controller"):
         nodes.start(name, _command(name, params, cfg))
     rec = nodes.children["recorder"]
-    _wait(nodes, lambda: set(UPSTREAM) <= recorder_matched(rec.lines), MATCH_TIMEOUT_S, "matching the recorder")
+    matched = lambda: set(UPSTREAM) <= recorder_matched(rec.lines) and ready()  # noqa: E731
+    _wait(nodes, matched, MATCH_TIMEOUT_S, "matching the recorder")
     nodes.start("plant", _command("plant", params, cfg))
     plant = nodes.children["plant"]
 

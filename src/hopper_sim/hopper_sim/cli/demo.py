@@ -74,8 +74,12 @@ def _one(cfg: RunConfig, folder: Path, mode: str) -> dict:
     folder.mkdir(parents=True, exist_ok=True)
     total = cfg.sim.duration
 
+    shown = [-1.0]
+
     def progress(t: float) -> None:
-        print(f"\rhopper demo: {mode:<12} simulated {t:5.2f} / {total:g} s", end="", flush=True)
+        if t != shown[0]:
+            shown[0] = t
+            print(f"\rhopper demo: {mode:<12} simulated {t:5.2f} / {total:g} s", end="", flush=True)
 
     print(f"hopper demo: {mode}: starting plant, controller, reference, recorder (lockstep, DDS)", flush=True)
     with tempfile.TemporaryDirectory(prefix="hopper-demo-") as tmp, NodeSet(env=ros_env(), out=None) as nodes:
