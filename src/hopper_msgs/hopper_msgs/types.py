@@ -1,16 +1,16 @@
 """Plain data exchanged between plant, reference and controller (ROS-free).
 
 These are the core's view of one control sample; :mod:`hopper_msgs.conversions` maps them to and
-from the standard messages of the topic contract.
+from the standard messages of the topic contract. They are immutable named tuples rather than frozen
+dataclasses: three are built every control sample, and a tuple is built several times faster.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import NamedTuple
 
 
-@dataclass(frozen=True, slots=True)
-class RobotState:
+class RobotState(NamedTuple):
     """One sample of the robot as a controller sees it (Eq. 11-12 state plus the force sensor).
 
     Heights are in the ground frame {A} (m, + up), velocities in m/s, ``f_contact`` is the ground
@@ -25,8 +25,7 @@ class RobotState:
     f_contact: float
 
 
-@dataclass(frozen=True, slots=True)
-class ToeReference:
+class ToeReference(NamedTuple):
     """Toe reference at time ``t``: position y (Eq. 26) and velocity command f_ref (Eq. 27)."""
 
     t: float
@@ -34,8 +33,7 @@ class ToeReference:
     v: float
 
 
-@dataclass(frozen=True, slots=True)
-class ControlOutput:
+class ControlOutput(NamedTuple):
     """What the controller computed for one sample: motor force F_m (N, + on the toe) and alpha."""
 
     t: float
