@@ -3,19 +3,25 @@ reference + recorder) per control mode, each recorded as a bag, analyzed, tabula
 
 Writes ``runs/<UTC timestamp>/`` with, per mode, ``<mode>/bag/`` and ``<mode>/figures/``, and
 ``metrics.json`` (``{mode: metrics}``); with one mode, ``bag/``, ``figures/`` and ``metrics.json``
-directly in the run folder. Exit 0 if every run and analysis succeeded.
+directly in the run folder. The two runs go in parallel, each on its own ROS domain id (a lockstep
+chain is mostly waiting on DDS round trips, so two of them share the two cores well). Exit 0 if
+every run and analysis succeeded, 2 with a one-line reason otherwise.
 """
 
 from __future__ import annotations
 
 import argparse
+import fcntl
+import os
 import sys
 import tempfile
+import threading
 import time
 from datetime import UTC, datetime
+from functools import partial
 from pathlib import Path
 
-from ..bag.session import SessionError, record_lockstep
+from ..bag.session import Recording, SessionError, record_lockstep
 from ..config import RunConfig
 from ..launching import NodeSet, ros_env
 from ..metrics import format_table
@@ -23,6 +29,9 @@ from . import UserError
 from .common import add_param_args, config_from_args, write_json
 
 MODES = ("paper", "force_limit")
+DOMAIN_LIMIT = 101
+"""Domain ids 0..100 (Fast DDS port mapping stays clear of the Linux ephemeral range)."""
+_LOCKS: list = []
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -40,6 +49,26 @@ def available_modes() -> tuple[str, ...]:
     return tuple(CONTROL_MODES)
 
 
+def reserve_domains(count: int) -> list[int]:
+    """``count`` ROS domain ids no cooperating hopper process holds (``flock`` on
+    ``/tmp/hopper-ros-domain-<id>.lock``, as the tests do), starting at ``$ROS_DOMAIN_ID`` (default 0)."""
+    first = int(os.environ.get("ROS_DOMAIN_ID", "0") or 0)
+    got: list[int] = []
+    for i in range(DOMAIN_LIMIT):
+        domain = (first + i) % DOMAIN_LIMIT
+        fh = open(f"/tmp/hopper-ros-domain-{domain}.lock", "w")  # noqa: SIM115 (held until exit)
+        try:
+            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            fh.close()
+            continue
+        _LOCKS.append(fh)
+        got.append(domain)
+        if len(got) == count:
+            return got
+    raise UserError("no free ROS_DOMAIN_ID for the demo runs")
+
+
 def run(args: argparse.Namespace) -> int:
     modes = MODES if args.mode == "both" else (args.mode,)
     missing = [m for m in modes if m not in available_modes()]
@@ -49,51 +78,69 @@ def run(args: argparse.Namespace) -> int:
     folder = Path(args.out) / datetime.now(UTC).strftime("%Y%m%dT%H%M%SZ")
     if folder.exists():
         raise UserError(f"{folder} exists already")
-    folder.mkdir(parents=True)
     start = time.monotonic()
-    results = {}
-    for mode in modes:
-        sub = folder if len(modes) == 1 else folder / mode
-        results[mode] = _one(base.with_values({"controller.mode": mode}), sub, mode)
+    subs = {mode: folder if len(modes) == 1 else folder / mode for mode in modes}
+    print(f"hopper demo: lockstep runs over DDS (plant, controller, reference, recorder) for {args.duration:g} s"
+          f" of simulated time, controller.mode {' and '.join(modes)}, in parallel", flush=True)
+    recordings = _record_all({m: base.with_values({"controller.mode": m}) for m in modes}, subs)
+    results = {mode: _analyze(subs[mode], recordings[mode]) for mode in modes}
     _print_side_by_side(results)
     doc = {mode: r["doc"] for mode, r in results.items()}
     write_json(folder / "metrics.json", doc if len(modes) > 1 else doc[modes[0]])
     print(f"\nhopper demo: done in {time.monotonic() - start:.0f} s; results in {folder}/")
     for mode, r in results.items():
-        print(f"  {mode:<12} bag {r['bag']}  figures {', '.join(str(p) for p in r['figures'])}")
-    print(f"  metrics     {folder / 'metrics.json'}")
+        print(f"  {mode:<12} bag {r['bag']}/")
+        for path in r["figures"]:
+            print(f"  {'':<12} figure {path}")
+    print(f"  metrics      {folder / 'metrics.json'}")
     return 0
 
 
-def _one(cfg: RunConfig, folder: Path, mode: str) -> dict:
+def _record_all(cfgs: dict[str, RunConfig], folders: dict[str, Path]) -> dict[str, Recording]:
+    """One lockstep recording per mode, in parallel (each on its own domain id), with one progress line."""
+    domains = reserve_domains(len(cfgs))
+    progress = dict.fromkeys(cfgs, 0.0)
+    out: dict[str, Recording | SessionError] = {}
+
+    def one(mode: str, domain: int) -> None:
+        folders[mode].mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryDirectory(prefix="hopper-demo-") as tmp, NodeSet(env=ros_env(domain), out=None) as nodes:
+            try:
+                out[mode] = record_lockstep(
+                    nodes, cfgs[mode], folders[mode] / "bag", Path(tmp), progress=partial(progress.__setitem__, mode)
+                )
+            except SessionError as exc:
+                out[mode] = exc
+
+    threads = [threading.Thread(target=one, args=(m, d), daemon=True) for m, d in zip(cfgs, domains, strict=True)]
+    for th in threads:
+        th.start()
+    shown = ""
+    while any(th.is_alive() for th in threads):
+        line = "  ".join(f"{m} {t:5.2f}/{cfgs[m].sim.duration:g} s" for m, t in progress.items())
+        if line != shown:
+            print(f"\rhopper demo: simulated {line}", end="", flush=True)
+            shown = line
+        time.sleep(0.2)
+    print()
+    failed = {m: r for m, r in out.items() if isinstance(r, SessionError)}
+    if failed or len(out) < len(cfgs):
+        raise UserError("; ".join(f"{m} run failed: {e}" for m, e in failed.items()) or "a run did not finish")
+    for mode, rec in out.items():
+        print(f"hopper demo: {mode}: {rec.wall_s:.0f} s wall, recorder received {rec.received}, "
+              f"wrote {rec.written} messages")
+    return out  # type: ignore[return-value]
+
+
+def _analyze(folder: Path, rec: Recording) -> dict:
     from ..bag.reader import run_log
     from ..figures import hopper_figures
     from .analyze import bag_metrics, load
 
-    bag = folder / "bag"
-    folder.mkdir(parents=True, exist_ok=True)
-    total = cfg.sim.duration
-
-    shown = [-1.0]
-
-    def progress(t: float) -> None:
-        if t != shown[0]:
-            shown[0] = t
-            print(f"\rhopper demo: {mode:<12} simulated {t:5.2f} / {total:g} s", end="", flush=True)
-
-    print(f"hopper demo: {mode}: starting plant, controller, reference, recorder (lockstep, DDS)", flush=True)
-    with tempfile.TemporaryDirectory(prefix="hopper-demo-") as tmp, NodeSet(env=ros_env(), out=None) as nodes:
-        try:
-            rec = record_lockstep(nodes, cfg, bag, Path(tmp), progress=progress)
-        except SessionError as exc:
-            print()
-            raise UserError(f"{mode} run failed: {exc}") from None
-    print(f"\rhopper demo: {mode:<12} simulated {total:5.2f} / {total:g} s in {rec.wall_s:.0f} s wall; "
-          f"recorder received {rec.received}, wrote {rec.written} messages")
-    run, bag_cfg = load(str(bag))
-    metrics = bag_metrics(run, bag_cfg)
-    figures = hopper_figures(run_log(run, bag_cfg), bag_cfg, folder / "figures")
-    return {"metrics": metrics, "doc": metrics.to_json(bag_cfg.as_dict()), "bag": bag, "figures": figures}
+    run, cfg = load(str(rec.bag))
+    metrics = bag_metrics(run, cfg)
+    figures = hopper_figures(run_log(run, cfg), cfg, folder / "figures")
+    return {"metrics": metrics, "doc": metrics.to_json(cfg.as_dict()), "bag": rec.bag, "figures": figures}
 
 
 def _print_side_by_side(results: dict) -> None:
