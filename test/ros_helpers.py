@@ -118,7 +118,8 @@ def start_observed(nodes: NodeSet, client: ContractClient, cfg: RunConfig, tmp: 
     if cfg.node.mode == "lockstep":
         cfg = cfg.with_values({"node.min_subscribers": 2})
     params = start_suite(nodes, cfg, tmp, names=("reference", "controller"))
-    subs = [client.subscriptions[t] for t in (c.MOTOR_COMMAND, c.ALPHA, *c.REFERENCE_TOPICS)]
+    early = (c.MOTOR_COMMAND, c.ALPHA, *c.REFERENCE_TOPICS)
+    subs = [client.subscriptions[t] for t in early if t in client.subscriptions]
     matched = client.spin_until(lambda: all(s.get_publisher_count() > 0 for s in subs), 60.0, nodes)
     assert matched, "controller/reference writers not matched\n" + node_log(nodes, "controller")
     start_node(nodes, cfg, params, "plant")
@@ -139,7 +140,10 @@ def node_log(nodes: NodeSet, name: str) -> str:
 class ContractClient:
     """A test node on the contract: records every topic by stamp (ns) and can wait for conditions."""
 
-    def __init__(self, context: Context, name: str = "contract_client"):
+    def __init__(self, context: Context, name: str = "contract_client", topics: Iterable[str] | None = None):
+        """Subscribe to ``topics`` (default: every topic of the contract). Fewer topics keep this
+        Python process from lagging the 1 kHz nodes."""
+        wanted = None if topics is None else set(topics)
         self.node = Node(name, namespace=c.NAMESPACE, context=context)
         self.executor = SingleThreadedExecutor(context=context)
         self.executor.add_node(self.node)
@@ -156,7 +160,9 @@ class ContractClient:
         rec = RECORDER_QOS
 
         def sub(kind, topic, callback, qos):
-            self.subscriptions[topic] = self.node.create_subscription(kind, topic, callback, qos)
+            if wanted is None or topic in wanted:
+                self.subscriptions[topic] = self.node.create_subscription(kind, topic, callback, qos)
+
         value = {
             PoseStamped: lambda m: m.pose.position.z,
             TwistStamped: lambda m: m.twist.linear.z,
@@ -180,6 +186,7 @@ class ContractClient:
         if self._command_pub is None:
             self._command_pub = self.node.create_publisher(WrenchStamped, c.MOTOR_COMMAND, c.COMMAND_QOS)
             self.spin_until(lambda: self._command_pub.get_subscription_count() > 0, 10.0)
+            self.spin_for(0.5)  # matched on this side; give the plant's reader time to match too
         self._command_pub.publish(msg)
 
     def _recorder(self, store: dict[int, float], get: Callable, topic: str) -> Callable:
@@ -208,6 +215,15 @@ class ContractClient:
             ):
                 return False
         return done()
+
+    def spin_until_quiet(self, store: dict, quiet: float = 0.5, timeout: float = 30.0) -> None:
+        """Spin until ``store`` got nothing new for ``quiet`` seconds (this process may lag the nodes)."""
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            before = len(store)
+            self.spin_for(quiet)
+            if len(store) == before:
+                return
 
     def spin_for(self, seconds: float) -> None:
         self.spin_until(lambda: False, seconds)

@@ -13,7 +13,12 @@ QoS (the reasons are part of the contract):
   would stall lockstep; in realtime mode the plant only uses the newest, the depth is for recorders
   (with 10, a recorder busy for 10 ms lost commands: KEEP_LAST lets the writer overwrite unacked ones).
   VOLATILE: a late-joining plant must never act on a stale command.
-* ``/clock`` (:data:`CLOCK_QOS`): RELIABLE, KEEP_LAST 10, matches the sim-time subscriptions of rclpy.
+* ``/clock`` (:data:`CLOCK_QOS`): RELIABLE, KEEP_LAST 100: in lockstep the reference publishes one
+  sample per /clock, so none may be lost; rclpy's sim-time subscriptions (any reliability) match it.
+* Realtime subscribers (:data:`LATEST_QOS`, a subscriber-side choice): RELIABLE, KEEP_LAST 5.
+  A realtime node acts on the newest inputs only; with a deep reader a node that fell behind once
+  works through a backlog of stale samples and never catches up (its commands then trip the
+  watchdog). 5, not 1: the five state topics of one sample must all arrive to be paired by stamp.
 * Diagnostics of the plant node (not part of what a hardware driver must meet): the applied motor
   force with :data:`SENSOR_QOS` (one per period, for recorders and tests), the count of refused
   commands with :data:`LATCHED_QOS` (TRANSIENT_LOCAL depth 1: a late subscriber gets the current count).
@@ -54,7 +59,8 @@ def _qos(depth: int) -> QoSProfile:
 
 SENSOR_QOS = _qos(100)
 COMMAND_QOS = _qos(100)
-CLOCK_QOS = _qos(10)
+CLOCK_QOS = _qos(100)
+LATEST_QOS = _qos(5)
 LATCHED_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST,
     depth=1,

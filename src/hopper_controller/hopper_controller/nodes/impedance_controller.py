@@ -88,10 +88,11 @@ class ControllerNode(Node):
         self.last_ns = -1
         self.latest_state: RobotState | None = None
         self.latest_ref: ToeReference | None = None
+        qos = c.SENSOR_QOS if self.lockstep else c.LATEST_QOS  # realtime: newest inputs only
         for slot, (topic, kind) in enumerate(zip(c.STATE_TOPICS, STATE_TYPES, strict=True)):
-            self.create_subscription(kind, topic, lambda m, s=slot: self._on_state(s, m), c.SENSOR_QOS)
+            self.create_subscription(kind, topic, lambda m, s=slot: self._on_state(s, m), qos)
         for slot, (topic, kind) in enumerate(zip(c.REFERENCE_TOPICS, REFERENCE_TYPES, strict=True)):
-            self.create_subscription(kind, topic, lambda m, s=slot: self._on_ref(s, m), c.SENSOR_QOS)
+            self.create_subscription(kind, topic, lambda m, s=slot: self._on_ref(s, m), qos)
         if not self.lockstep:
             period = values["timing"].period
             self.create_timer(period, self._tick, clock=Clock(clock_type=ClockType.STEADY_TIME))
@@ -103,6 +104,8 @@ class ControllerNode(Node):
 
     def _on_state(self, slot: int, msg) -> None:
         ns = stamp_ns(msg.header.stamp)
+        if not self.lockstep and ns <= self.last_ns:
+            return  # realtime: a sample older than the one already answered
         row = self.states.put(ns, slot, msg)
         if row is None:
             return
@@ -110,7 +113,7 @@ class ControllerNode(Node):
         if self.lockstep:
             self._lockstep(ns)
         else:
-            self.states.drop_before(ns + 1)
+            self.states.drop_before(ns + 1)  # older rows can no longer be the newest sample
 
     def _on_ref(self, slot: int, msg) -> None:
         ns = stamp_ns(msg.header.stamp)

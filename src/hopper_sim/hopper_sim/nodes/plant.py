@@ -74,9 +74,10 @@ class PlantNode(Node):
         self._applied_pub = self.create_publisher(WrenchStamped, c.APPLIED_FORCE, c.SENSOR_QOS)
         self._refused_pub = self.create_publisher(UInt64, c.REFUSED_COMMANDS, c.LATCHED_QOS)
         self._refused_pub.publish(UInt64(data=0))
-        self.create_subscription(WrenchStamped, c.MOTOR_COMMAND, self._on_command, c.COMMAND_QOS)
-        wall = Clock(clock_type=ClockType.STEADY_TIME)
         self.lockstep = node.mode == "lockstep"
+        qos = c.COMMAND_QOS if self.lockstep else c.LATEST_QOS  # realtime: the newest command only
+        self.create_subscription(WrenchStamped, c.MOTOR_COMMAND, self._on_command, qos)
+        wall = Clock(clock_type=ClockType.STEADY_TIME)
         self.state = self.robot.read()
         if self.lockstep:
             self._samples = int(round(self.cfg.sim.duration * self.cfg.timing.control_rate_hz))

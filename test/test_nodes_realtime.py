@@ -1,0 +1,123 @@
+"""Realtime mode over real DDS: wall-clock timers, the plant's command watchdog, malformed commands.
+
+No timed assertions: the watchdog is checked on the stamps (a command is valid for
+``node.command_timeout`` of robot time after the sample it was computed from), not on wall time.
+"""
+
+from __future__ import annotations
+
+import math
+import signal
+
+import numpy as np
+import pytest
+from hopper_controller.reference import toe_reference
+from hopper_msgs.conversions import wrench
+from ros_helpers import (  # noqa: F401 (fixtures)
+    ContractClient,
+    client_fixture,
+    node_log,
+    node_set_fixture,
+    ros_context_fixture,
+    ros_domain_fixture,
+    start_node,
+    start_observed,
+    suite_config,
+)
+
+from hopper_msgs import contract as c
+
+WAIT_S = 60.0
+
+
+def realtime_config(*assignments: str):
+    return suite_config("node.mode=realtime", *assignments)
+
+
+def test_realtime_nodes_run_on_their_timers_and_close_the_loop(node_set, ros_context, tmp_path):
+    topics = (c.TOE_FORCE, c.TOE_POSE, c.MOTOR_COMMAND, c.APPLIED_FORCE, c.REFERENCE_TWIST)
+    client = ContractClient(ros_context, "rate_client", topics=topics)  # few topics: it keeps up with 1 kHz
+    try:
+        check_realtime_loop(node_set, client, tmp_path)
+    finally:
+        client.close()
+
+
+def check_realtime_loop(node_set, client, tmp_path):
+    cfg = realtime_config()
+    start_observed(node_set, client, cfg, tmp_path)
+    enough = client.spin_until(
+        lambda: len(client.command) >= 300 and len(client.state[c.TOE_FORCE]) >= 300, WAIT_S, node_set
+    )
+    assert enough, node_log(node_set, "plant")
+    period_ns = round(cfg.timing.period * 1e9)
+    stamps = sorted(client.state[c.TOE_FORCE])
+    assert set(np.diff(stamps)) == {period_ns}  # the plant steps one control period per tick
+    assert set(client.state[c.TOE_POSE]) >= set(stamps[1:-1])  # one stamp for every topic of a sample
+    answered = {ns for ns in client.command if stamps[0] <= ns <= stamps[-1]}
+    assert answered and answered <= set(stamps)  # commands carry the stamp of the sample they answer
+    applied = np.array(list(client.applied.values()))
+    assert np.isfinite(applied).all() and np.abs(applied).max() > 0.0  # the controller's force reaches the plant
+    refs = client.reference[c.REFERENCE_TWIST]
+    assert len(refs) > 10  # the reference streams on its own timer, stamped with the plant's time
+    for ns, v in refs.items():
+        assert v == pytest.approx(toe_reference(ns * 1e-9, cfg.scenario, cfg.reference).v, abs=1e-9)
+
+
+def test_nan_and_inf_commands_never_reach_the_physics(node_set, client, tmp_path):
+    cfg = realtime_config()
+    start_observed(node_set, client, cfg, tmp_path)
+    assert client.spin_until(lambda: len(client.command) >= 100 and len(client.applied) >= 100, WAIT_S, node_set)
+    bad = [math.nan, math.inf, -math.inf, math.nan]
+    for f in bad:
+        client.publish_command(wrench(max(client.command) * 1e-9, f))
+    assert client.spin_until(lambda: client.refused >= len(bad), WAIT_S, node_set), node_log(node_set, "plant")
+    client.spin_for(0.3)
+    assert client.refused == len(bad)
+    for store in (client.applied, *client.state.values()):
+        assert np.isfinite(list(store.values())).all()
+    assert "refused motor command" in node_log(node_set, "plant")
+
+
+@pytest.fixture
+def light_client(ros_context):
+    """Only commands and applied forces: this client keeps up, so it sees the dead controller's last command."""
+    cl = ContractClient(ros_context, "watchdog_client", topics=(c.MOTOR_COMMAND, c.APPLIED_FORCE))
+    try:
+        yield cl
+    finally:
+        cl.close()
+
+
+def test_watchdog_zeroes_the_motor_when_the_controller_dies_and_a_restart_takes_over(node_set, light_client, tmp_path):
+    client = light_client
+    cfg = realtime_config()
+    timeout_ns = round(cfg.node.command_timeout * 1e9)
+    params = start_observed(node_set, client, cfg, tmp_path)
+    assert client.spin_until(lambda: len(client.command) >= 200 and len(client.applied) >= 200, WAIT_S, node_set)
+    node_set.signal("controller", signal.SIGKILL)
+    assert node_set.wait("controller", 10.0) is not None
+    client.spin_until_quiet(client.command)  # every command the dead controller sent
+    last_command = max(client.command)
+    horizon = last_command + timeout_ns + 50_000_000
+    assert client.spin_until(lambda: max(client.applied) > horizon, WAIT_S)
+    after = {ns: f for ns, f in client.applied.items() if ns > last_command}
+    stale = [f for ns, f in after.items() if ns - last_command > timeout_ns]
+    bad = {ns - last_command: f for ns, f in after.items() if ns - last_command > timeout_ns and f != 0.0}
+    assert stale and not bad, f"nonzero after the timeout: {sorted(bad.items())[:10]}"  # exactly zero motor force
+    held = [f for ns, f in after.items() if ns - last_command <= timeout_ns]
+    lim = cfg.robot.max_motor_force
+    sent = {*(min(max(f, -lim), lim) for f in client.command.values()), 0.0}  # after saturation
+    unknown = [f for f in held if f not in sent]
+    assert not unknown, f"{unknown[:5]} {sorted(client.command.items())[-5:]}"  # only what the controller sent (or 0)
+    assert "no valid motor command" in node_log(node_set, "plant")
+
+    restart_from = max(client.applied)
+    start_node(node_set, cfg, params, "controller")
+
+    def taken_over() -> bool:
+        active = sum(1 for ns, f in client.applied.items() if ns > restart_from and f != 0.0)
+        return active >= 100 and max(client.command) > restart_from
+
+    assert client.spin_until(taken_over, WAIT_S, node_set), node_log(node_set, "controller")
+    assert min(ns for ns in client.command if ns > last_command) > restart_from  # the new controller answers
