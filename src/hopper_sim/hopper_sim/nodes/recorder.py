@@ -104,6 +104,7 @@ class RecorderNode(Node):
         self.received: dict[str, int] = {}
         self.last_message = time.monotonic()
         self.last_stamp = 0
+        self._reported = 0
         self.subs = {}
         for t in topics:
             name = self.resolve_topic_name(t.name)
@@ -129,7 +130,8 @@ class RecorderNode(Node):
 
     def _progress(self) -> None:
         n = sum(self.received.values())
-        if n:
+        if n and n != self._reported:
+            self._reported = n
             self.get_logger().info(f"{PROGRESS_PREFIX} {self.last_stamp * 1e-9:.3f} s, {n} messages")
 
     @staticmethod
