@@ -1,0 +1,116 @@
+"""``hopper run`` / ``hopper launch``, the process manager and the ROS 2 launch file."""
+
+from __future__ import annotations
+
+import ast
+import os
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from hopper_sim.launching import LaunchError, NodeSet, executable_target, node_command
+from ros_helpers import REPO, ros_domain_fixture  # noqa: F401 (fixtures)
+
+HOPPER = [str(Path(sys.executable).with_name("hopper"))]
+LAUNCH_FILE = REPO / "src" / "hopper_sim" / "launch" / "hopper.launch.py"
+
+
+def declared_executables() -> dict[str, set[str]]:
+    """``{package: executables}`` from the setup.py EXECUTABLES of every package (read as source)."""
+    found: dict[str, set[str]] = {}
+    for setup in (REPO / "src").glob("*/setup.py"):
+        tree = ast.parse(setup.read_text())
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Assign) and any(getattr(t, "id", "") == "EXECUTABLES" for t in node.targets):
+                found[setup.parent.name] = set(ast.literal_eval(node.value))
+    return found
+
+
+def test_launch_file_compiles_and_names_the_three_executables_and_the_config():
+    source = LAUNCH_FILE.read_text()
+    tree = ast.parse(compile(source, str(LAUNCH_FILE), "exec", flags=ast.PyCF_ONLY_AST))
+    nodes = next(n for n in ast.walk(tree) if isinstance(n, ast.Assign) and getattr(n.targets[0], "id", "") == "NODES")
+    named = {(pkg, exe) for pkg, exe, _ in ast.literal_eval(nodes.value)}
+    suite = {("hopper_sim", "plant"), ("hopper_controller", "reference"), ("hopper_controller", "impedance_controller")}
+    assert named == suite
+    executables = declared_executables()
+    for pkg, exe in named:
+        assert exe in executables[pkg]
+        assert executable_target(pkg, exe).endswith(":main")  # installed as a console script of that package
+    assert '"config" / "hopper.yaml"' in source and "get_package_share_directory(\"hopper_sim\")" in source
+    assert (REPO / "src" / "hopper_sim" / "config" / "hopper.yaml").exists()  # what setup.py installs to share/
+
+
+def run_hopper(args: list[str], env: dict | None = None, timeout: float = 120.0) -> subprocess.CompletedProcess:
+    return subprocess.run([*HOPPER, *args], capture_output=True, text=True, timeout=timeout, env=env, cwd=REPO)
+
+
+def test_hopper_run_unknown_executable_is_a_one_line_error():
+    res = run_hopper(["run", "hopper_sim", "no_such_node"])
+    assert res.returncode == 2
+    assert "no executable 'no_such_node' in package 'hopper_sim'" in res.stderr and "Traceback" not in res.stderr
+    with pytest.raises(LaunchError):
+        node_command("hopper_controller", "plant")  # plant belongs to hopper_sim
+
+
+@pytest.mark.parametrize(
+    ("package", "executable", "override", "key"),
+    [
+        ("hopper_controller", "impedance_controller", "alpha.f_lim:=-1.0", "alpha.f_lim"),
+        ("hopper_sim", "plant", "node.mode:=fast", "node.mode"),
+        ("hopper_controller", "reference", "reference.amplitude:=5.0", "reference.amplitude"),
+    ],
+)
+def test_nodes_refuse_bad_start_parameters_with_one_line_and_exit_2(ros_domain, package, executable, override, key):
+    env = {**os.environ, "ROS_DOMAIN_ID": str(ros_domain)}
+    res = run_hopper(["run", package, executable, "--ros-args", "-p", override], env=env)
+    assert res.returncode == 2, res.stderr
+    out = res.stdout + res.stderr
+    assert f"parameter '{key}'" in out and "Traceback" not in out
+    assert len([line for line in out.splitlines() if line.strip()]) == 1
+
+
+def test_hopper_launch_lockstep_runs_to_the_end_and_exits_zero(ros_domain):
+    env = {**os.environ, "ROS_DOMAIN_ID": str(ros_domain)}
+    env.pop("ROS_AUTOMATIC_DISCOVERY_RANGE", None)  # hopper launch sets LOCALHOST itself
+    res = run_hopper(["launch", "--duration", "0.2"], env=env)
+    assert res.returncode == 0, res.stdout + res.stderr
+    assert "[plant]" in res.stdout and "lockstep run complete: 200 samples" in res.stdout
+    assert "[controller]" in res.stdout and "[reference]" in res.stdout
+    assert "Traceback" not in res.stdout + res.stderr
+
+
+def test_hopper_launch_refuses_bad_parameters_before_starting_nodes():
+    res = run_hopper(["launch", "--set", "alpha.f_lim=-3"])
+    assert res.returncode == 2
+    assert "alpha.f_lim" in res.stderr and "[plant]" not in res.stdout
+
+
+def python(code: str) -> list[str]:
+    return [sys.executable, "-c", code]
+
+
+def test_node_set_reports_exit_codes_and_escalates_to_sigterm():
+    with NodeSet(out=None) as nodes:
+        nodes.start("fails", python("import sys; print('bye'); sys.exit(3)"))
+        nodes.start("stubborn", python("import signal, time; signal.signal(signal.SIGINT, signal.SIG_IGN); "
+                                       "print('ready', flush=True); time.sleep(60)"))
+        nodes.start("clean", python("import time\ntry:\n    time.sleep(60)\nexcept KeyboardInterrupt:\n    pass"))
+        died = nodes.wait_any(30.0)
+        assert died is not None and died.name == "fails" and died.returncode == 3
+        while "ready" not in nodes.children["stubborn"].lines:
+            nodes.wait("stubborn", 0.05)
+        codes = nodes.stop_all(timeout=0.5)
+    assert codes == {"fails": 3, "stubborn": -signal.SIGTERM, "clean": 0}
+    assert nodes.failed(codes) == {"fails": 3, "stubborn": -signal.SIGTERM}
+    assert nodes.children["fails"].lines == ["bye"]
+
+
+def test_node_set_stops_its_children_when_the_body_raises():
+    nodes = NodeSet(out=None)
+    with pytest.raises(RuntimeError), nodes:
+        nodes.start("sleeper", python("import time; time.sleep(60)"))
+        raise RuntimeError("test failure")
+    assert nodes.children["sleeper"].returncode == -signal.SIGINT  # stopped (by its PID) on the way out
