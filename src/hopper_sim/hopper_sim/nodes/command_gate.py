@@ -9,6 +9,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+STAMP_RESOLUTION = 0.5e-9
+"""Stamps are whole nanoseconds: an age of exactly ``timeout`` is not stale despite float rounding."""
+
 
 @dataclass
 class CommandGate:
@@ -31,7 +34,7 @@ class CommandGate:
 
     def stale(self, t: float) -> bool:
         """Whether the held command is too old to be applied over the period starting at ``t``."""
-        return t - self.stamp > self.timeout
+        return t - self.stamp > self.timeout + STAMP_RESOLUTION
 
     def force_at(self, t: float) -> float:
         """The motor force for the period starting at ``t`` (0 N when stale)."""
