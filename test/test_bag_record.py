@@ -97,3 +97,21 @@ def test_sigkill_then_repair_keeps_the_flushed_prefix(node_set, tmp_path):
     for name in ("z_b", "z_t", "f_contact", "f_motor", "alpha"):
         np.testing.assert_allclose(run.signals[name], getattr(offline, name)[:m], rtol=0, atol=1e-9, err_msg=name)
     assert run.params["sim.duration"] == 3.0  # the parameters survived the crash
+
+
+def test_sigterm_closes_the_bag_cleanly(node_set, tmp_path):
+    cfg = suite_config("bag.storage=sqlite3").with_values({"bag.output": str(tmp_path / "bag")})
+    params = resolved_params(cfg, tmp_path / "params.yaml")
+    node_set.start("recorder", _command("recorder", params, cfg))
+    rec = node_set.children["recorder"]
+    deadline = time.monotonic() + 30
+    while not any("recording" in line for line in rec.lines):
+        assert time.monotonic() < deadline and rec.returncode is None, "\n".join(rec.lines)
+        time.sleep(0.05)
+    node_set.signal("recorder", signal.SIGTERM)
+    assert node_set.wait("recorder", 15) == 0, "\n".join(rec.lines)
+    assert "received 0, written 0 messages" in rec.lines[-1]
+    meta = yaml.safe_load((tmp_path / "bag" / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    assert meta["storage_identifier"] == "sqlite3" and len(meta["topics_with_message_count"]) == len(c.TOPICS)
+    with Reader(tmp_path / "bag") as r:
+        assert r.message_count == 0 and f"{c.NAMESPACE}/{c.TOE_FORCE}" in r.topics
