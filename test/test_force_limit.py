@@ -140,3 +140,31 @@ def test_literal_law_misses_the_target_where_the_mode_meets_it():
     cfg = base_config()
     c, log = drop(cfg, 0.08, "paper", delay=1)
     assert not check_landing(log, c).target_met(c.alpha.f_lim)
+
+
+def test_periodic_hopping_keeps_its_apex_after_each_limited_landing():
+    """Outside the feasible region (A = 0.2 m: floor 100 N > F_lim) the mode must not break hopping:
+    the bumpless re-arm at lift-off restores the toe's tracking, so every later flight reaches the
+    same apex as with the literal law (2A = 0.4 m)."""
+    from hopper_sim.closed_loop import simulate
+
+    apex = {}
+    for mode in ("paper", "force_limit"):
+        cfg = load_config(None, [f"controller.mode={mode}"])
+        log = simulate(cfg, 4.0)
+        r = cfg.robot
+        apex[mode] = run_metrics(vars(log), "hop", (r.z_bls, r.z_bus, r.z_tus)).hop_apex_m
+    later = [a for a in apex["force_limit"] if a > 0.1]
+    assert len(later) >= 3
+    assert max(abs(a - 2 * 0.2) for a in later) < 0.005
+    assert max(abs(a - apex["paper"][-1]) for a in later) < 0.005
+
+
+def test_rearm_restarts_the_impedance_integral_at_the_position_error():
+    ctrl = HopperController(load_config(None, ["controller.mode=force_limit"]).controller_config())
+    ctrl.step(RobotState(0.0, 0.5, -1.0, -0.001, -1.0, 80.0), ToeReference(0.0, 0.0, 0.0))  # limit
+    assert ctrl.force_limiter.phase == LIMIT
+    ctrl.step(RobotState(0.5, 0.4, -0.5, -0.002, 0.0, 20.0), ToeReference(0.5, 0.01, 1.0))  # lift-off
+    assert ctrl.force_limiter.phase == FLIGHT
+    # rebased to z_ref - z_t = 0.012, then one backward-Euler increment T * f1 = 1e-3 * (1.0 - 0.0)
+    assert ctrl.impedance.integral == pytest.approx(0.012 + 1e-3, abs=1e-12)

@@ -13,7 +13,7 @@ from hopper_msgs.params import TimingParams
 from hopper_msgs.types import ControlOutput, RobotState, ToeReference
 
 from .alpha import AlphaLaw
-from .force_limit import ForceLimiter, ForceLimitState
+from .force_limit import FLIGHT, ForceLimiter, ForceLimitState
 from .impedance import ImpedanceLaw
 from .params import AlphaParams, ControllerParams, ForceLimitParams, ImpedanceParams
 
@@ -68,8 +68,13 @@ class HopperController:
         if mode == "alpha_fixed":
             alpha = self.config.controller.alpha_fixed
         elif mode == "force_limit":
+            was = self.force_limiter.phase
             self.last_state = self.force_limiter.step(state, ref, self.config.alpha.f_lim)
             f_ref, alpha = self.last_state.f_ref, self.last_state.alpha
+            if was != FLIGHT and self.last_state.phase == FLIGHT:
+                # Bumpless re-arm: the yield of the landing moved the toe off the scenario reference;
+                # restart the integral as the toe position error, as if it had tracked it all along.
+                self.impedance.rebase(ref.z - state.z_t)
         else:
             alpha = self.alpha_law.step(state.f_contact)
         f_motor = self.impedance.step(f_ref, state.v_b, state.v_t, alpha)

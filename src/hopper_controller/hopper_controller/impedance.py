@@ -24,6 +24,11 @@ class ImpedanceLaw:
         self.integral = 0.0
         self._last: float | None = None
 
+    def rebase(self, position_error: float) -> None:
+        """Restart the integral at a toe position error (m): with the toe started on its reference,
+        integral f1 dt is the position error, so this is the state an undisturbed tracker would have."""
+        self.integral = position_error
+
     def step(self, v_ref: float, v_b: float, v_t: float, alpha: float) -> float:
         """Motor force F_m (N, + on the toe) for one sample."""
         p = self.params
