@@ -113,9 +113,10 @@ def start_observed(nodes: NodeSet, client: ContractClient, cfg: RunConfig, tmp: 
     """Start the suite so that ``client`` sees every message from sample 0 on.
 
     Reference and controller first; once the client's readers are matched to their writers, the
-    plant, told to wait for two subscribers per state topic (the controller and this client).
+    plant, told to wait for two subscribers per state topic (the controller and this client, if it
+    reads the state).
     """
-    if cfg.node.mode == "lockstep":
+    if cfg.node.mode == "lockstep" and all(t in client.subscriptions for t in c.STATE_TOPICS):
         cfg = cfg.with_values({"node.min_subscribers": 2})
     params = start_suite(nodes, cfg, tmp, names=("reference", "controller"))
     early = (c.MOTOR_COMMAND, c.ALPHA, *c.REFERENCE_TOPICS)

@@ -39,6 +39,7 @@ from hopper_msgs import contract as c
 from ..config import RunConfig
 from ..interface import RobotInterface, backend_class
 from .command_gate import CommandGate
+from .loop_stats import LoopStats
 
 PLANT_GROUPS = ("timing", "scenario", "sim", "robot", "reference", "node")
 """RunConfig groups the plant reads (the reference sets the hop scenario's initial state)."""
@@ -63,6 +64,7 @@ class PlantNode(Node):
         self.robot: RobotInterface = backend_class(node.backend).from_config(self.cfg)
         self.period = self.cfg.timing.period
         self.gate = CommandGate(node.command_timeout)
+        self.stats = LoopStats()
         self._state_pubs = [
             self.create_publisher(PoseStamped, c.BODY_POSE, c.SENSOR_QOS),
             self.create_publisher(TwistStamped, c.BODY_TWIST, c.SENSOR_QOS),
@@ -120,6 +122,7 @@ class PlantNode(Node):
             self.get_logger().warning(f"refused motor command {f} (stamp {from_stamp(stamp):.6f} s)")
             return
         if not self.lockstep:
+            self.stats.command_received(stamp_ns(stamp), time.monotonic())
             self.gate.offer(from_stamp(stamp), f)
             return
         if self._finished or stamp_ns(stamp) != stamp_ns(to_stamp(self.state.t)):
@@ -179,8 +182,15 @@ class PlantNode(Node):
         elif self._stale:
             self.get_logger().info("motor commands received: control active")
         self._stale = stale
+        self.stats.tick(stamp_ns(to_stamp(t)))
         self._apply(self.gate.force_at(t))
         self._publish_state()
+        self.stats.sample_published(stamp_ns(to_stamp(self.state.t)), time.monotonic())
+
+    def destroy_node(self) -> None:
+        if not self.lockstep:
+            self.get_logger().info(self.stats.summary())
+        super().destroy_node()
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -1,0 +1,50 @@
+"""Realtime loop statistics of the plant (ROS-free): command latency and missed control periods.
+
+Latency of sample k: wall time from publishing state k to receiving the command stamped k. A
+control period is missed when the plant's next tick comes before the command of the last
+published sample (the plant then holds an older command, or 0 N after the watchdog timeout).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+MAX_PENDING = 1000
+"""Published samples awaiting their command that are remembered (older ones are dropped)."""
+
+
+@dataclass
+class LoopStats:
+    published: dict[int, float] = field(default_factory=dict)
+    """Stamp (ns) -> wall time the state was published, for samples not yet answered."""
+    latencies: list[float] = field(default_factory=list)
+    periods: int = 0
+    missed: int = 0
+
+    def sample_published(self, stamp_ns: int, wall: float) -> None:
+        self.published[stamp_ns] = wall
+        if len(self.published) > MAX_PENDING:
+            del self.published[min(self.published)]
+
+    def command_received(self, stamp_ns: int, wall: float) -> None:
+        sent = self.published.pop(stamp_ns, None)
+        if sent is not None:
+            self.latencies.append(wall - sent)
+
+    def tick(self, last_stamp_ns: int) -> None:
+        """A control period starts; the command of sample ``last_stamp_ns`` should be in."""
+        self.periods += 1
+        if last_stamp_ns in self.published:
+            self.missed += 1
+
+    def summary(self) -> str:
+        if not self.latencies:
+            return f"realtime loop: {self.periods} periods, no commands answered"
+        p50, p99 = np.percentile(np.array(self.latencies) * 1e3, [50, 99])
+        share = 100.0 * self.missed / max(self.periods, 1)
+        return (
+            f"realtime loop: {self.periods} periods, command latency p50 {p50:.3f} ms p99 {p99:.3f} ms, "
+            f"missed periods {self.missed} ({share:.2f} %)"
+        )
