@@ -36,7 +36,9 @@ def lockstep_rtf(ctx: Context, duration: float, tmp: Path) -> None:
     try:
         with NodeSet(env=ros_env(int(os.environ["ROS_DOMAIN_ID"])), out=None) as nodes:
             start_observed(nodes, client, cfg, tmp)
-            client.spin_until(lambda: len(client.applied) >= n, 120.0 + 20 * duration, nodes)
+            plant = nodes.children["plant"]
+            finished = lambda: len(client.applied) >= n or plant.returncode is not None  # noqa: E731
+            client.spin_until(finished, 120.0 + 20 * duration, nodes)
     finally:
         client.close()
     arrivals = sorted(client.arrivals[c.MOTOR_COMMAND].values())  # one per sample, first receipt

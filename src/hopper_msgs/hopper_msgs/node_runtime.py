@@ -6,6 +6,7 @@ Exit codes: 0 after Ctrl-C / SIGTERM or when the node finishes its run, 2 on inv
 
 from __future__ import annotations
 
+import gc
 import sys
 from collections.abc import Callable, Sequence
 
@@ -32,13 +33,13 @@ def run_node(name: str, factory: Callable[[], Node], argv: Sequence[str] | None 
     args = list(sys.argv if argv is None else argv)
     rclpy.init(args=args)
     node = None
+    executor = SingleThreadedExecutor()
     try:
         try:
             node = factory()
         except (ParamError, ParameterException) as exc:
             rclpy.logging.get_logger(name).fatal(f"invalid parameters: {exc}")
             return EXIT_BAD_PARAMS
-        executor = SingleThreadedExecutor()
         executor.add_node(node)
         try:
             executor.spin()
@@ -48,6 +49,8 @@ def run_node(name: str, factory: Callable[[], Node], argv: Sequence[str] | None 
     except (KeyboardInterrupt, ExternalShutdownException):
         return EXIT_OK
     finally:
+        executor.shutdown(timeout_sec=1.0)
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
+        gc.collect()  # finalise rclpy futures now, not at interpreter exit (avoids 'Exception ignored' noise)
