@@ -5,11 +5,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from hopper_controller.reference import hop_reference
 from hopper_sim.closed_loop import SIGNALS, simulate
-from hopper_sim.metrics import run_metrics
-
 from hopper_sim.config import load_config
+from hopper_sim.metrics import run_metrics
 
 
 @pytest.fixture(scope="module")
@@ -78,3 +78,11 @@ def test_command_delay_holds_the_command_of_an_earlier_sample():
         assert np.array_equal(log.f_applied[delay:], log.f_motor[: len(log.t) - delay])
         assert np.all(log.f_applied[:delay] == 0.0)
         assert np.allclose(np.diff(log.t), 1e-3, atol=1e-12)
+
+
+def test_applied_force_is_the_saturated_command():
+    """f_applied is what the plant held: the command, clamped at robot.max_motor_force."""
+    cfg = load_config(None, ["robot.max_motor_force=50.0"])
+    log = simulate(cfg, 1.0)
+    assert np.abs(log.f_motor).max() > 50.0  # the limit binds in this run
+    assert np.array_equal(log.f_applied, np.clip(log.f_motor, -50.0, 50.0))

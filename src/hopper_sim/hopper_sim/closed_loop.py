@@ -13,6 +13,7 @@ from dataclasses import dataclass, fields
 from functools import partial
 
 import numpy as np
+
 from hopper_controller.controller import HopperController
 from hopper_controller.reference import drop_reference, hop_reference, toe_reference
 from hopper_msgs.types import ToeReference
@@ -53,7 +54,7 @@ class RunLog:
     """Motor force commanded from sample k (N)."""
     alpha: np.ndarray
     f_applied: np.ndarray
-    """Motor force the plant held over [t_k, t_k+1) (the command of sample k - delay)."""
+    """Motor force the plant held over [t_k, t_k+1): the command of sample k - delay, saturated."""
     f_peak: np.ndarray
     """Largest |ground force| inside [t_k, t_k+1), touchdown jumps included (N)."""
     limiter: np.ndarray
@@ -126,7 +127,7 @@ def simulate(cfg: RunConfig, duration: float | None = None) -> RunLog:
                 ref.v,
                 out.f_motor,
                 out.alpha,
-                applied,
+                plant.applied_force,
                 plant.peak_force,
                 plant.limiter_hit,
             )

@@ -63,6 +63,8 @@ class HopperPlant:
         """Largest |ground force| seen during the last period (touchdown jumps included)."""
         self.limiter_hit = False
         """Whether any limiter was engaged at a sub-step of the last period."""
+        self.applied_force = 0.0
+        """Motor force held over the last period, after saturation at ``robot.max_motor_force`` (N)."""
 
     def ground_force(self) -> float:
         """F_env: ground reaction on the toe (N, + up), what the force sensor reads."""
@@ -82,6 +84,7 @@ class HopperPlant:
             f_motor = lim
         elif f_motor < -lim:
             f_motor = -lim
+        self.applied_force = f_motor
         f_body = -f_motor - self._w_body
         f_toe = f_motor - self._w_toe
         _, body_modes = self.body.advance_period(f_body, h, self.substeps)
