@@ -18,7 +18,6 @@ import multiprocessing
 import time
 
 from hopper_sim.closed_loop import simulate
-
 from hopper_sim.config import DEFAULT_PARAMS_FILE, RunConfig, load_config
 
 F_LIMS = (40.0, 60.0, 80.0, 100.0)

@@ -5,12 +5,12 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from hopper_msgs.conversions import alpha_msg, pose, twist, wrench
-from hopper_sim.bag.writer import PARAMS_KEY, BagWriter, QosSpec
-from hopper_sim.closed_loop import RunLog
 from rclpy.serialization import serialize_message
 
 from hopper_msgs import contract
+from hopper_msgs.conversions import alpha_msg, pose, twist, wrench
+from hopper_sim.bag.writer import PARAMS_KEY, BagWriter, QosSpec
+from hopper_sim.closed_loop import RunLog
 from hopper_sim.config import RunConfig
 
 

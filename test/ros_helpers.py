@@ -24,9 +24,6 @@ from pathlib import Path
 import pytest
 import rclpy
 from geometry_msgs.msg import PoseStamped, TwistStamped, WrenchStamped
-from hopper_msgs.conversions import stamp_ns
-from hopper_sim.cli.launch import NODES, node_args, resolved_params
-from hopper_sim.launching import NodeSet, node_command, ros_env
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
@@ -35,7 +32,10 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import Float64, UInt64
 
 from hopper_msgs import contract as c
+from hopper_msgs.conversions import stamp_ns
+from hopper_sim.cli.launch import NODES, node_args, resolved_params
 from hopper_sim.config import RunConfig, load_config
+from hopper_sim.launching import NodeSet, node_command, ros_env
 
 REPO = Path(__file__).resolve().parents[1]
 CONFIG = REPO / "config" / "hopper.yaml"

@@ -18,6 +18,7 @@ import math
 
 import numpy as np
 import pytest
+
 from hopper_controller.admittance import y_rob
 from hopper_controller.impedance import ImpedanceLaw
 from hopper_controller.params import ImpedanceParams

@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import pytest
+from rclpy.serialization import serialize_message
+
 from hopper_msgs.conversions import alpha_msg, pose, wrench
 from hopper_sim.bag.playback import header_stamp_ns, samples, schedule
 from hopper_sim.bag.reader import BagMessage
-from rclpy.serialization import serialize_message
 
 
 def msg(topic: str, ros_msg, ts_ns: int) -> BagMessage:

@@ -8,12 +8,6 @@ import time
 
 import numpy as np
 import yaml
-from hopper_msgs.conversions import stamp_ns, to_stamp
-from hopper_sim.bag.reader import read_run
-from hopper_sim.bag.repair import repair
-from hopper_sim.bag.session import UPSTREAM, _command, record_lockstep, recorder_matched, recorder_progress
-from hopper_sim.cli.launch import resolved_params
-from hopper_sim.closed_loop import simulate
 from ros_helpers import (  # noqa: F401 (fixtures)
     client_fixture,
     node_set_fixture,
@@ -24,6 +18,12 @@ from ros_helpers import (  # noqa: F401 (fixtures)
 from rosbags.rosbag2 import Reader
 
 from hopper_msgs import contract as c
+from hopper_msgs.conversions import stamp_ns, to_stamp
+from hopper_sim.bag.reader import read_run
+from hopper_sim.bag.repair import repair
+from hopper_sim.bag.session import UPSTREAM, _command, record_lockstep, recorder_matched, recorder_progress
+from hopper_sim.cli.launch import resolved_params
+from hopper_sim.closed_loop import simulate
 
 STAMPED = (*c.STATE_TOPICS, *c.REFERENCE_TOPICS, c.MOTOR_COMMAND, c.APPLIED_FORCE)
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 
 import pytest
+
 from hopper_sim.ball import bounces, contact_closed_form, simulate_ball
 from hopper_sim.dynamics import PointMass, Stop
 from hopper_sim.params import BallParams

@@ -7,7 +7,14 @@ import math
 import re
 
 import pytest
+from rcl_interfaces.msg import ParameterType
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import ReliabilityPolicy
+from ros_helpers import REPO, ros_context_fixture, ros_domain_fixture  # noqa: F401 (fixtures)
+
 from hopper_controller.params import AlphaParams, ControllerParams
+from hopper_msgs import contract as c
 from hopper_msgs.conversions import (
     from_stamp,
     reference_from_messages,
@@ -21,13 +28,6 @@ from hopper_msgs.params import NodeParams, ParamError, iter_specs
 from hopper_msgs.ros_params import declare_groups, read_groups, watch_groups
 from hopper_msgs.types import RobotState, ToeReference
 from hopper_sim.params import RobotParams
-from rcl_interfaces.msg import ParameterType
-from rclpy.node import Node
-from rclpy.parameter import Parameter
-from rclpy.qos import ReliabilityPolicy
-from ros_helpers import REPO, ros_context_fixture, ros_domain_fixture  # noqa: F401 (fixtures)
-
-from hopper_msgs import contract as c
 
 
 def message_class(type_name: str):

@@ -6,6 +6,7 @@ import itertools
 import math
 
 import pytest
+
 from hopper_controller.alpha import AlphaLaw
 from hopper_controller.impedance import ImpedanceLaw
 from hopper_controller.params import AlphaParams, ImpedanceParams, ReferenceParams

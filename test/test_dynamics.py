@@ -7,8 +7,9 @@ import random
 
 import numpy as np
 import pytest
-from hopper_sim.dynamics import PointMass, Stop, oscillator_transition
 from scipy.linalg import expm
+
+from hopper_sim.dynamics import PointMass, Stop, oscillator_transition
 
 
 @pytest.mark.parametrize(("k", "r"), [(1e4, 40.0), (1e4, 2000.0), (1e4, 2.0 * math.sqrt(1e4 * 1.3)), (1e6, 60.0)])

@@ -6,15 +6,15 @@ from __future__ import annotations
 import math
 
 import pytest
+
 from hopper_controller.controller import HopperController
 from hopper_controller.force_limit import FLIGHT, HOLD, LIMIT, ForceLimiter
 from hopper_controller.params import ForceLimitParams
 from hopper_msgs.params import ParamError
 from hopper_msgs.types import RobotState, ToeReference
+from hopper_sim.config import load_config
 from hopper_sim.metrics import run_metrics
 from hopper_sim.report import base_config, check_landing, drop, force_limit_extra, predict_drop, replay_states
-
-from hopper_sim.config import load_config
 
 PERIOD = 1e-3
 

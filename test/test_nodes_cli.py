@@ -10,8 +10,9 @@ import sys
 from pathlib import Path
 
 import pytest
-from hopper_sim.launching import LaunchError, NodeSet, executable_target, node_command
 from ros_helpers import REPO, ros_domain_fixture  # noqa: F401 (fixtures)
+
+from hopper_sim.launching import LaunchError, NodeSet, executable_target, node_command
 
 HOPPER = [str(Path(sys.executable).with_name("hopper"))]
 LAUNCH_FILE = REPO / "src" / "hopper_sim" / "launch" / "hopper.launch.py"

@@ -5,12 +5,12 @@ from __future__ import annotations
 import math
 
 import pytest
+
 from hopper_msgs.params import ParamError
 from hopper_sim.closed_loop import make_plant
+from hopper_sim.config import RunConfig
 from hopper_sim.interface import RobotInterface, SimulatedRobot, backend_class
 from hopper_sim.nodes.command_gate import CommandGate
-
-from hopper_sim.config import RunConfig
 
 
 def test_simulated_robot_is_the_core_plant_behind_read_and_write():

@@ -11,10 +11,6 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from hopper_controller.controller import HopperController
-from hopper_controller.reference import toe_reference
-from hopper_msgs.conversions import stamp_ns, to_stamp, wrench
-from hopper_sim.closed_loop import make_plant, simulate
 from rcl_interfaces.msg import ParameterType, ParameterValue
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
@@ -30,7 +26,11 @@ from ros_helpers import (  # noqa: F401 (fixtures)
     suite_config,
 )
 
+from hopper_controller.controller import HopperController
+from hopper_controller.reference import toe_reference
 from hopper_msgs import contract as c
+from hopper_msgs.conversions import stamp_ns, to_stamp, wrench
+from hopper_sim.closed_loop import make_plant, simulate
 
 TOL = 1e-9
 RUN_TIMEOUT_S = 90.0

@@ -11,8 +11,6 @@ import signal
 
 import numpy as np
 import pytest
-from hopper_controller.reference import toe_reference
-from hopper_msgs.conversions import wrench
 from ros_helpers import (  # noqa: F401 (fixtures)
     ContractClient,
     client_fixture,
@@ -25,7 +23,9 @@ from ros_helpers import (  # noqa: F401 (fixtures)
     suite_config,
 )
 
+from hopper_controller.reference import toe_reference
 from hopper_msgs import contract as c
+from hopper_msgs.conversions import wrench
 
 WAIT_S = 60.0
 

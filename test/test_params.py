@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 import yaml
-from hopper_msgs.params import ParamError, read_params_file
 
+from hopper_msgs.params import ParamError, read_params_file
 from hopper_sim.config import DEFAULT_PARAMS_FILE, SCHEMA, RunConfig, load_config
 
 

@@ -6,12 +6,12 @@ import math
 
 import numpy as np
 import pytest
+
 from hopper_sim.closed_loop import simulate
+from hopper_sim.config import load_config
 from hopper_sim.metrics import run_metrics
 from hopper_sim.params import RobotParams
 from hopper_sim.plant import HopperPlant, InitialState
-
-from hopper_sim.config import load_config
 
 G = 9.81
 T = 1e-3

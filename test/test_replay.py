@@ -9,10 +9,6 @@ samples one by one in order, as in the recorded run (DDS timing cannot reorder o
 from __future__ import annotations
 
 import numpy as np
-from hopper_sim.bag.reader import read_run
-from hopper_sim.bag.session import record_lockstep
-from hopper_sim.cli.launch import node_args, resolved_params
-from hopper_sim.launching import node_command
 from ros_helpers import (  # noqa: F401 (fixtures)
     client_fixture,
     node_set_fixture,
@@ -22,6 +18,10 @@ from ros_helpers import (  # noqa: F401 (fixtures)
 )
 
 from hopper_msgs import contract as c
+from hopper_sim.bag.reader import read_run
+from hopper_sim.bag.session import record_lockstep
+from hopper_sim.cli.launch import node_args, resolved_params
+from hopper_sim.launching import node_command
 
 
 def test_replay_into_a_fresh_controller_reproduces_the_commands(node_set, client, tmp_path):

@@ -6,9 +6,9 @@ from __future__ import annotations
 import math
 
 import pytest
-from hopper_sim.cli import main
 
 from hopper_sim import report
+from hopper_sim.cli import main
 
 
 @pytest.fixture(scope="module")

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+
 from hopper_controller.controller import HopperController
 from hopper_msgs.types import RobotState, ToeReference
 

@@ -19,6 +19,12 @@ import sys
 from typing import get_type_hints
 
 from geometry_msgs.msg import PoseStamped, TwistStamped, WrenchStamped
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from std_msgs.msg import Float64
+
+from hopper_msgs import contract as c
 from hopper_msgs.conversions import (
     alpha_msg,
     reference_from_messages,
@@ -31,12 +37,6 @@ from hopper_msgs.node_runtime import run_node
 from hopper_msgs.params import NodeParams, ParamGroup
 from hopper_msgs.ros_params import declare_groups, read_groups, watch_groups
 from hopper_msgs.types import ControlOutput, RobotState, ToeReference
-from rclpy.clock import Clock, ClockType
-from rclpy.node import Node
-from rclpy.parameter import Parameter
-from std_msgs.msg import Float64
-
-from hopper_msgs import contract as c
 
 from ..controller import ControllerConfig, HopperController
 

@@ -13,16 +13,16 @@ from __future__ import annotations
 import sys
 
 from geometry_msgs.msg import PoseStamped, TwistStamped
-from hopper_msgs.conversions import from_stamp, reference_messages
-from hopper_msgs.node_runtime import run_node
-from hopper_msgs.params import NodeParams, ParamGroup, ScenarioParams, TimingParams
-from hopper_msgs.ros_params import declare_groups, read_groups, watch_groups
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock as ClockMsg
 
 from hopper_msgs import contract as c
+from hopper_msgs.conversions import from_stamp, reference_messages
+from hopper_msgs.node_runtime import run_node
+from hopper_msgs.params import NodeParams, ParamGroup, ScenarioParams, TimingParams
+from hopper_msgs.ros_params import declare_groups, read_groups, watch_groups
 
 from ..params import ReferenceParams
 from ..reference import toe_reference

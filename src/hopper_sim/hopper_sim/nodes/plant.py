@@ -25,16 +25,16 @@ from collections import deque
 from typing import get_type_hints
 
 from geometry_msgs.msg import PoseStamped, TwistStamped, WrenchStamped
-from hopper_msgs.conversions import from_stamp, stamp_ns, state_messages, to_stamp, wrench
-from hopper_msgs.node_runtime import NodeFinished, run_node
-from hopper_msgs.params import NodeParams
-from hopper_msgs.ros_params import declare_groups, read_groups
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import UInt64
 
 from hopper_msgs import contract as c
+from hopper_msgs.conversions import from_stamp, stamp_ns, state_messages, to_stamp, wrench
+from hopper_msgs.node_runtime import NodeFinished, run_node
+from hopper_msgs.params import NodeParams
+from hopper_msgs.ros_params import declare_groups, read_groups
 
 from ..config import RunConfig
 from ..interface import RobotInterface, backend_class

@@ -21,7 +21,6 @@ import time
 from pathlib import Path
 
 import rclpy
-from hopper_msgs.conversions import to_stamp
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -29,6 +28,7 @@ from rclpy.utilities import remove_ros_args
 from rosgraph_msgs.msg import Clock as ClockMsg
 
 from hopper_msgs import contract as c
+from hopper_msgs.conversions import to_stamp
 
 from ..bag.playback import header_stamp_ns, samples, schedule
 from ..bag.reader import iter_messages, resolve, topic_types

@@ -25,9 +25,6 @@ from pathlib import Path
 from typing import get_type_hints
 
 import rclpy
-from hopper_msgs.node_runtime import EXIT_BAD_PARAMS, EXIT_FAILED, EXIT_OK
-from hopper_msgs.params import ParamError
-from hopper_msgs.ros_params import declare_groups, read_groups
 from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import ParameterException
 from rclpy.executors import SingleThreadedExecutor
@@ -37,6 +34,9 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile
 from rclpy.signals import SignalHandlerOptions
 
 from hopper_msgs import contract as c
+from hopper_msgs.node_runtime import EXIT_BAD_PARAMS, EXIT_FAILED, EXIT_OK
+from hopper_msgs.params import ParamError
+from hopper_msgs.ros_params import declare_groups, read_groups
 
 from ..bag.params import BagParams
 from ..bag.writer import PARAMS_KEY, BagWriter, QosSpec
