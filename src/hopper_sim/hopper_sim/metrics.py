@@ -147,7 +147,7 @@ def format_table(m: Metrics, title: str = "") -> str:
         f"hop apex (toe)     {apex} m",
         f"limiter hit        {'yes' if m.limiter_hit else 'no'}",
     ]
-    lines += [f"{k:<18} {v}" for k, v in m.extra.items()]
+    lines += [f"{k:<19} {_fmt(v)}" for k, v in m.extra.items()]
     return "\n".join(lines)
 
 
@@ -161,3 +161,11 @@ def run_metrics(signals: Mapping[str, np.ndarray], scenario: str, limits: tuple[
         m.extra["landing_force_max_N"] = None if first is None else first.controlled_max_n
         m.extra["body_stopped_s"] = None if first is None else first.body_stopped_s
     return m
+
+
+def _fmt(value: object) -> str:
+    if isinstance(value, bool) or value is None:
+        return {True: "yes", False: "no", None: "-"}[value]
+    if isinstance(value, float):
+        return f"{value:.3f}"
+    return str(value)

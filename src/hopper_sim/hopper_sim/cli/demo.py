@@ -38,6 +38,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("demo", help="record + analyze a lockstep DDS run: paper law vs force limiting")
     p.add_argument("--duration", type=float, default=5.0, metavar="S", help="simulated seconds (default 5)")
     p.add_argument("--mode", choices=(*MODES, "both"), default="both", help="controller.mode to run (default both)")
+    p.add_argument(
+        "--scenario", choices=("drop", "hop"), default="drop",
+        help="drop (default): the robot falls from scenario.drop_height and lands, the case the force-limiting"
+        " mode is built for; hop: the paper's periodic hopping (Eq. 26)",
+    )
     p.add_argument("--out", metavar="DIR", default="runs", help="parent folder of the run folder (default runs/)")
     add_param_args(p)
     p.set_defaults(func=run)
@@ -74,14 +79,18 @@ def run(args: argparse.Namespace) -> int:
     missing = [m for m in modes if m not in available_modes()]
     if missing:
         raise UserError(f"controller mode(s) {', '.join(missing)} not available in this version")
-    base = config_from_args(args, [f"sim.duration={args.duration}", "node.mode=lockstep"])
+    base = config_from_args(
+        args, [f"sim.duration={args.duration}", "node.mode=lockstep", f"scenario.name={args.scenario}"]
+    )
     folder = Path(args.out) / datetime.now(UTC).strftime("%Y%m%dT%H%M%SZ")
     if folder.exists():
         raise UserError(f"{folder} exists already")
     start = time.monotonic()
     subs = {mode: folder if len(modes) == 1 else folder / mode for mode in modes}
-    print(f"hopper demo: lockstep runs over DDS (plant, controller, reference, recorder) for {args.duration:g} s"
-          f" of simulated time, controller.mode {' and '.join(modes)}, in parallel", flush=True)
+    what = f"drop from {base.scenario.drop_height:g} m" if args.scenario == "drop" else "periodic hopping (Eq. 26)"
+    print(f"hopper demo: {what}, F_lim {base.alpha.f_lim:g} N; lockstep runs over DDS (plant, controller,"
+          f" reference, recorder) for {args.duration:g} s of simulated time, controller.mode"
+          f" {' and '.join(modes)}, in parallel", flush=True)
     recordings = _record_all({m: base.with_values({"controller.mode": m}) for m in modes}, subs)
     results = {mode: _analyze(subs[mode], recordings[mode]) for mode in modes}
     _print_side_by_side(results)
@@ -116,13 +125,19 @@ def _record_all(cfgs: dict[str, RunConfig], folders: dict[str, Path]) -> dict[st
     for th in threads:
         th.start()
     shown = ""
+    tty = sys.stdout.isatty()  # one line rewritten in place; a log gets a new line every 5 s
+    last = time.monotonic()
     while any(th.is_alive() for th in threads):
         line = "  ".join(f"{m} {t:5.2f}/{cfgs[m].sim.duration:g} s" for m, t in progress.items())
-        if line != shown:
+        if tty and line != shown:
             print(f"\rhopper demo: simulated {line}", end="", flush=True)
             shown = line
+        elif not tty and time.monotonic() - last >= 5.0:
+            print(f"hopper demo: simulated {line}", flush=True)
+            last = time.monotonic()
         time.sleep(0.2)
-    print()
+    if tty:
+        print()
     failed = {m: r for m, r in out.items() if isinstance(r, SessionError)}
     if failed or len(out) < len(cfgs):
         raise UserError("; ".join(f"{m} run failed: {e}" for m, e in failed.items()) or "a run did not finish")
