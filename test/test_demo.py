@@ -32,7 +32,8 @@ def test_demo_records_analyzes_and_matches_the_offline_core(ros_domain, tmp_path
         assert sorted(f.name for f in (run / mode / "figures").glob("*.png")) == [
             "fig10_body_alpha.png", "fig9_force_toe.png"
         ]
-        cfg = load_config(CONFIG, ["sim.duration=0.4", f"controller.mode={mode}"])
+        # the demo's default scenario is the drop landing
+        cfg = load_config(CONFIG, ["sim.duration=0.4", "scenario.name=drop", f"controller.mode={mode}"])
         r = cfg.robot
         offline = run_metrics(vars(simulate(cfg)), cfg.scenario.name, (r.z_bls, r.z_bus, r.z_tus))
         got = doc[mode]
@@ -40,6 +41,8 @@ def test_demo_records_analyzes_and_matches_the_offline_core(ros_domain, tmp_path
         assert got["alpha_min"] == pytest.approx(offline.alpha_min, abs=1e-9)
         assert got["toe_rms_m"] == pytest.approx(offline.toe_rms_m, abs=1e-9)
         assert got["params"]["controller.mode"] == mode
+        assert got["params"]["scenario.name"] == "drop"
+        assert got["landing_force_max_N"] == pytest.approx(offline.extra["landing_force_max_N"], abs=1e-6)
     assert "controller.mode = paper" in p.stdout and "controller.mode = force_limit" in p.stdout
     assert str(run) in p.stdout
 
