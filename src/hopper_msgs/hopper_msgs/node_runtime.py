@@ -7,6 +7,7 @@ Exit codes: 0 after Ctrl-C / SIGTERM or when the node finishes its run, 2 on inv
 from __future__ import annotations
 
 import gc
+import signal
 import sys
 from collections.abc import Callable, Sequence
 
@@ -49,6 +50,8 @@ def run_node(name: str, factory: Callable[[], Node], argv: Sequence[str] | None 
     except (KeyboardInterrupt, ExternalShutdownException):
         return EXIT_OK
     finally:
+        # A second Ctrl-C (or a launcher's SIGINT after the terminal's) must not cut the clean-up short.
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
         executor.shutdown(timeout_sec=1.0)
         if node is not None:
             node.destroy_node()
