@@ -50,8 +50,8 @@ def lockstep_rtf(ctx: Context, duration: float, tmp: Path) -> None:
     print(f"  real-time factor {sim / wall:.3f}  ({wall / (got - 1) * 1e3:.3f} ms wall per control period)")
 
 
-def realtime_latency(ctx: Context, duration: float, tmp: Path) -> None:
-    cfg = suite_config("node.mode=realtime")
+def realtime_latency(ctx: Context, duration: float, tmp: Path, rate_hz: float) -> None:
+    cfg = suite_config("node.mode=realtime", f"timing.control_rate_hz={rate_hz}")
     client = ContractClient(ctx, "bench_realtime", topics=(c.APPLIED_FORCE,))
     try:
         with NodeSet(env=ros_env(int(os.environ["ROS_DOMAIN_ID"])), out=None) as nodes:
@@ -79,7 +79,11 @@ def realtime_latency(ctx: Context, duration: float, tmp: Path) -> None:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--lockstep-duration", type=float, default=2.0, help="simulated seconds")
-    parser.add_argument("--realtime-duration", type=float, default=30.0, help="wall seconds")
+    parser.add_argument("--realtime-duration", type=float, default=30.0, help="wall seconds per rate")
+    parser.add_argument(
+        "--realtime-rates", type=float, nargs="+", default=[1000.0, 250.0], metavar="HZ",
+        help="control rates of the realtime runs, measured one after the other in this run",
+    )
     args = parser.parse_args()
     domain = reserve_domain_id()
     os.environ["ROS_DOMAIN_ID"] = str(domain)
@@ -90,7 +94,8 @@ def main() -> int:
         with tempfile.TemporaryDirectory() as tmp:
             print(f"ROS_DOMAIN_ID {domain}, {os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.2f}")
             lockstep_rtf(ctx, args.lockstep_duration, Path(tmp))
-            realtime_latency(ctx, args.realtime_duration, Path(tmp))
+            for rate in args.realtime_rates:
+                realtime_latency(ctx, args.realtime_duration, Path(tmp), rate)
     finally:
         rclpy.try_shutdown(context=ctx)
     return 0

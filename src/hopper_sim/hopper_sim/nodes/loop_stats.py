@@ -1,8 +1,13 @@
 """Realtime loop statistics of the plant (ROS-free): command latency and missed control periods.
 
-Latency of sample k: wall time from publishing state k to receiving the command stamped k. A
-control period is missed when the plant's next tick comes before the command of the last
-published sample (the plant then holds an older command, or 0 N after the watchdog timeout).
+Latency of sample k: wall time from publishing state k to receiving the command stamped k. Two
+shares of missed control periods are counted at each tick:
+
+* ``late``: the command of the sample published at the previous tick is not in yet (a loop with no
+  command delay would have missed this period);
+* ``missed``: not even the command of the sample before that is in, so the plant holds a command more
+  than the one-sample delay of the real-time sampling model old (``timing.command_delay_samples`` = 1),
+  or 0 N after the watchdog timeout.
 """
 
 from __future__ import annotations
@@ -21,7 +26,9 @@ class LoopStats:
     """Stamp (ns) -> wall time the state was published, for samples not yet answered."""
     latencies: list[float] = field(default_factory=list)
     periods: int = 0
+    late: int = 0
     missed: int = 0
+    _previous: int | None = None
 
     def sample_published(self, stamp_ns: int, wall: float) -> None:
         self.published[stamp_ns] = wall
@@ -34,17 +41,22 @@ class LoopStats:
             self.latencies.append(wall - sent)
 
     def tick(self, last_stamp_ns: int) -> None:
-        """A control period starts; the command of sample ``last_stamp_ns`` should be in."""
+        """A control period starts; the command of sample ``last_stamp_ns`` (published at the last tick)
+        should be in, and that of the sample before it must be."""
         self.periods += 1
         if last_stamp_ns in self.published:
+            self.late += 1
+        if self._previous is not None and self._previous in self.published:
             self.missed += 1
+        self._previous = last_stamp_ns
 
     def summary(self) -> str:
         if not self.latencies:
             return f"realtime loop: {self.periods} periods, no commands answered"
         p50, p99 = np.percentile(np.array(self.latencies) * 1e3, [50, 99])
-        share = 100.0 * self.missed / max(self.periods, 1)
+        n = max(self.periods, 1)
         return (
             f"realtime loop: {self.periods} periods, command latency p50 {p50:.3f} ms p99 {p99:.3f} ms, "
-            f"missed periods {self.missed} ({share:.2f} %)"
+            f"late {self.late} ({100.0 * self.late / n:.2f} %), "
+            f"missed beyond one sample {self.missed} ({100.0 * self.missed / n:.2f} %)"
         )
