@@ -14,7 +14,6 @@ Import the fixtures into a test module: ``from ros_helpers import client_fixture
 
 from __future__ import annotations
 
-import fcntl
 import math
 import os
 import time
@@ -35,13 +34,12 @@ from hopper_msgs import contract as c
 from hopper_msgs.conversions import stamp_ns
 from hopper_sim.cli.launch import NODES, node_args, resolved_params
 from hopper_sim.config import RunConfig, load_config
-from hopper_sim.launching import NodeSet, node_command, ros_env
+from hopper_sim.launching import NodeSet, node_command, reserve_domains, ros_env
 
 REPO = Path(__file__).resolve().parents[1]
 CONFIG = REPO / "config" / "hopper.yaml"
 DOMAIN_IDS = range(30, 101)
 """Candidate ids (below 101: Fast DDS port mapping stays clear of the Linux ephemeral range)."""
-_held_locks: list = []
 RECORDER_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE
 )
@@ -50,20 +48,8 @@ process is behind (a KEEP_LAST reader that falls 100 samples behind loses them f
 
 
 def reserve_domain_id() -> int:
-    """Lock and return a free domain id (starting from one derived from the PID)."""
-    n = len(DOMAIN_IDS)
-    start = os.getpid() % n
-    for i in range(n):
-        domain = DOMAIN_IDS[(start + i) % n]
-        fh = open(f"/tmp/hopper-ros-domain-{domain}.lock", "w")  # noqa: SIM115 (held for the session)
-        try:
-            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
-            fh.close()
-            continue
-        _held_locks.append(fh)
-        return domain
-    raise RuntimeError("no free ROS_DOMAIN_ID for this test run")
+    """Lock and return a free domain id (searched from one derived from the PID)."""
+    return reserve_domains(1, first=os.getpid() % len(DOMAIN_IDS), candidates=DOMAIN_IDS)[0]
 
 
 @pytest.fixture(scope="session", name="ros_domain")

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import contextlib
 import ctypes
+import fcntl
 import os
 import signal
 import subprocess
@@ -30,6 +31,34 @@ DISTRIBUTIONS = ("hopper_sim", "hopper_controller", "hopper_msgs")
 """Distributions whose console scripts are ROS executables (``hopper run <package> <executable>``)."""
 STOP_TIMEOUT_S = 5.0
 _PR_SET_PDEATHSIG = 1
+
+
+DOMAIN_LIMIT = 101
+"""ROS domain ids 0..100 (Fast DDS port mapping stays clear of the Linux ephemeral range)."""
+_held_domain_locks: list = []
+
+
+def reserve_domains(count: int, first: int = 0, candidates: Sequence[int] = range(DOMAIN_LIMIT)) -> list[int]:
+    """``count`` ROS domain ids that no cooperating hopper process holds, searched from ``first``.
+
+    A domain is held by an exclusive ``flock`` on ``/tmp/hopper-ros-domain-<id>.lock`` until this process
+    exits, so parallel test runs and demos never share a domain (and never cross-talk).
+    """
+    n = len(candidates)
+    got: list[int] = []
+    for i in range(n):
+        domain = candidates[(first + i) % n]
+        fh = open(f"/tmp/hopper-ros-domain-{domain}.lock", "w")  # noqa: SIM115 (held until exit)
+        try:
+            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            fh.close()
+            continue
+        _held_domain_locks.append(fh)
+        got.append(domain)
+        if len(got) == count:
+            return got
+    raise LaunchError(f"no {count} free ROS_DOMAIN_ID(s) among {n}")
 
 
 class LaunchError(Exception):

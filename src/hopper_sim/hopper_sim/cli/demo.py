@@ -11,7 +11,6 @@ every run and analysis succeeded, 2 with a one-line reason otherwise.
 from __future__ import annotations
 
 import argparse
-import fcntl
 import os
 import sys
 import tempfile
@@ -23,15 +22,12 @@ from pathlib import Path
 
 from ..bag.session import Recording, SessionError, record_lockstep
 from ..config import RunConfig
-from ..launching import NodeSet, ros_env
+from ..launching import LaunchError, NodeSet, reserve_domains, ros_env
 from ..metrics import format_table
 from . import UserError
 from .common import add_param_args, config_from_args, write_json
 
 MODES = ("paper", "force_limit")
-DOMAIN_LIMIT = 101
-"""Domain ids 0..100 (Fast DDS port mapping stays clear of the Linux ephemeral range)."""
-_LOCKS: list = []
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -54,24 +50,12 @@ def available_modes() -> tuple[str, ...]:
     return tuple(CONTROL_MODES)
 
 
-def reserve_domains(count: int) -> list[int]:
-    """``count`` ROS domain ids no cooperating hopper process holds (``flock`` on
-    ``/tmp/hopper-ros-domain-<id>.lock``, as the tests do), starting at ``$ROS_DOMAIN_ID`` (default 0)."""
-    first = int(os.environ.get("ROS_DOMAIN_ID", "0") or 0)
-    got: list[int] = []
-    for i in range(DOMAIN_LIMIT):
-        domain = (first + i) % DOMAIN_LIMIT
-        fh = open(f"/tmp/hopper-ros-domain-{domain}.lock", "w")  # noqa: SIM115 (held until exit)
-        try:
-            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
-            fh.close()
-            continue
-        _LOCKS.append(fh)
-        got.append(domain)
-        if len(got) == count:
-            return got
-    raise UserError("no free ROS_DOMAIN_ID for the demo runs")
+def reserve_demo_domains(count: int) -> list[int]:
+    """``count`` free ROS domain ids (the tests' lock files), searched from ``$ROS_DOMAIN_ID`` (default 0)."""
+    try:
+        return reserve_domains(count, first=int(os.environ.get("ROS_DOMAIN_ID", "0") or 0))
+    except LaunchError as exc:
+        raise UserError(f"demo runs: {exc}") from None
 
 
 def run(args: argparse.Namespace) -> int:
@@ -107,7 +91,7 @@ def run(args: argparse.Namespace) -> int:
 
 def _record_all(cfgs: dict[str, RunConfig], folders: dict[str, Path]) -> dict[str, Recording]:
     """One lockstep recording per mode, in parallel (each on its own domain id), with one progress line."""
-    domains = reserve_domains(len(cfgs))
+    domains = reserve_demo_domains(len(cfgs))
     progress = dict.fromkeys(cfgs, 0.0)
     out: dict[str, Recording | SessionError] = {}
 
