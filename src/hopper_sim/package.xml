@@ -16,6 +16,12 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <!-- launch/hopper.launch.py -->
+  <exec_depend>launch</exec_depend>
+  <exec_depend>launch_ros</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
+  <!-- rosbags (bag writing and reading) has no rosdep key: pip install rosbags==0.11.9 -->
 
   <test_depend>python3-pytest</test_depend>
 
