@@ -7,6 +7,7 @@ import os
 import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -93,16 +94,25 @@ def python(code: str) -> list[str]:
     return [sys.executable, "-c", code]
 
 
+def wait_ready(nodes: NodeSet, *names: str, timeout: float = 30.0) -> None:
+    """Wait until each child printed 'ready' (its signal handling is in place)."""
+    deadline = time.monotonic() + timeout
+    for name in names:
+        while "ready" not in nodes.children[name].lines:
+            assert time.monotonic() < deadline, f"{name} never got ready"
+            nodes.wait(name, 0.05)
+
+
 def test_node_set_reports_exit_codes_and_escalates_to_sigterm():
     with NodeSet(out=None) as nodes:
         nodes.start("fails", python("import sys; print('bye'); sys.exit(3)"))
         nodes.start("stubborn", python("import signal, time; signal.signal(signal.SIGINT, signal.SIG_IGN); "
                                        "print('ready', flush=True); time.sleep(60)"))
-        nodes.start("clean", python("import time\ntry:\n    time.sleep(60)\nexcept KeyboardInterrupt:\n    pass"))
+        nodes.start("clean", python("import time\ntry:\n    print('ready', flush=True)\n    time.sleep(60)\n"
+                                    "except KeyboardInterrupt:\n    pass"))
         died = nodes.wait_any(30.0)
         assert died is not None and died.name == "fails" and died.returncode == 3
-        while "ready" not in nodes.children["stubborn"].lines:
-            nodes.wait("stubborn", 0.05)
+        wait_ready(nodes, "stubborn", "clean")  # a SIGINT during Python's start-up would not reach the handler
         codes = nodes.stop_all(timeout=0.5)
     assert codes == {"fails": 3, "stubborn": -signal.SIGTERM, "clean": 0}
     assert nodes.failed(codes) == {"fails": 3, "stubborn": -signal.SIGTERM}
@@ -112,6 +122,7 @@ def test_node_set_reports_exit_codes_and_escalates_to_sigterm():
 def test_node_set_stops_its_children_when_the_body_raises():
     nodes = NodeSet(out=None)
     with pytest.raises(RuntimeError), nodes:
-        nodes.start("sleeper", python("import time; time.sleep(60)"))
+        nodes.start("sleeper", python("import time; print('ready', flush=True); time.sleep(60)"))
+        wait_ready(nodes, "sleeper")
         raise RuntimeError("test failure")
     assert nodes.children["sleeper"].returncode == -signal.SIGINT  # stopped (by its PID) on the way out

@@ -70,10 +70,17 @@ def test_nan_and_inf_commands_never_reach_the_physics(node_set, client, tmp_path
     assert client.spin_until(lambda: len(client.command) >= 100 and len(client.applied) >= 100, WAIT_S, node_set)
     bad = [math.nan, math.inf, -math.inf, math.nan]
     for f in bad:
-        client.publish_command(wrench(max(client.command) * 1e-9, f))
-    assert client.spin_until(lambda: client.refused >= len(bad), WAIT_S, node_set), node_log(node_set, "plant")
+        # The realtime command reader keeps only the newest few commands (contract.LATEST_QOS): on a loaded
+        # machine a bad command can be overwritten by the controller's before the plant reads it, which is
+        # fine for the plant but not for this count, so a command that was not seen refused is sent again.
+        seen = client.refused
+        for _ in range(10):
+            client.publish_command(wrench(max(client.command) * 1e-9, f))
+            if client.spin_until(lambda seen=seen: client.refused > seen, 0.5, node_set):
+                break
+        assert client.refused > seen, node_log(node_set, "plant")
     client.spin_for(0.3)
-    assert client.refused == len(bad)
+    assert client.refused >= len(bad)
     for store in (client.applied, *client.state.values()):
         assert np.isfinite(list(store.values())).all()
     assert "refused motor command" in node_log(node_set, "plant")
