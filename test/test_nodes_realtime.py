@@ -47,7 +47,13 @@ def check_realtime_loop(node_set, client, tmp_path):
     cfg = realtime_config()
     start_observed(node_set, client, cfg, tmp_path)
     enough = client.spin_until(
-        lambda: len(client.command) >= 300 and len(client.state[c.TOE_FORCE]) >= 300, WAIT_S, node_set
+        # the reference's stamps advance once its sim-time clock has matched the plant's /clock, which
+        # discovery may deliver after the first state samples on a loaded machine
+        lambda: len(client.command) >= 300
+        and len(client.state[c.TOE_FORCE]) >= 300
+        and len(client.reference[c.REFERENCE_TWIST]) > 10,
+        WAIT_S,
+        node_set,
     )
     assert enough, node_log(node_set, "plant")
     period_ns = round(cfg.timing.period * 1e9)
