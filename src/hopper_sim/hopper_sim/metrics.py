@@ -77,6 +77,16 @@ def _episodes(mask: np.ndarray, min_gap: int) -> list[tuple[int, int]]:
     return merged
 
 
+def controlled_window(v_b: np.ndarray, touchdown: int, end: int, dt: float) -> tuple[int, int]:
+    """(start, stop) sample indices of the controlled part of a landing: from touchdown +
+    ``CONTROL_DELAY_S`` to the first sample where the body no longer falls (v_b >= 0), or ``end``."""
+    start = touchdown + int(round(CONTROL_DELAY_S / dt))
+    stop = start
+    while stop < end and v_b[stop] < 0.0:
+        stop += 1
+    return start, stop
+
+
 def compute_metrics(
     t: np.ndarray,
     z_b: np.ndarray,
@@ -95,10 +105,7 @@ def compute_metrics(
     landings = []
     for s, e in contacts:
         lift = t[e] if e < len(t) else None
-        start = s + int(round(CONTROL_DELAY_S / dt))
-        stop = start
-        while stop < e and v_b[stop] < 0.0:
-            stop += 1
+        start, stop = controlled_window(v_b, s, e, dt)
         stopped = t[stop] if stop < e and start < e else None
         window = f_contact[start : max(stop, start + 1)] if start < e else np.empty(0)
         landings.append(

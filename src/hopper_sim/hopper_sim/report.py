@@ -30,7 +30,7 @@ from hopper_msgs.types import RobotState, ToeReference
 
 from .closed_loop import RunLog, simulate
 from .config import RunConfig, load_config
-from .metrics import CONTROL_DELAY_S, run_metrics
+from .metrics import CONTACT_TOL_M, controlled_window, run_metrics
 
 DOC = Path(__file__).resolve().parents[3] / "docs" / "reproduction.md"
 FIGURES = DOC.parent / "figures"
@@ -136,14 +136,11 @@ class LandingCheck:
 
 def landing_window(log: RunLog) -> tuple[int, int, int] | None:
     """(touchdown, window start, body-stop) sample indices, as metrics.py defines them."""
-    contact = np.flatnonzero(log.z_t <= 0.0)
+    contact = np.flatnonzero(log.z_t <= CONTACT_TOL_M)
     if contact.size == 0:
         return None
-    dt = float(log.t[1] - log.t[0])
     td = int(contact[0])
-    start = td + int(round(CONTROL_DELAY_S / dt))
-    later = np.flatnonzero(log.v_b[start:] >= 0.0)
-    stop = start + int(later[0]) if later.size else len(log.t)
+    start, stop = controlled_window(log.v_b, td, len(log.t), float(log.t[1] - log.t[0]))
     return td, start, stop
 
 
