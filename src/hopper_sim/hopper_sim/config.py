@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Iterable
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
@@ -72,7 +72,3 @@ def load_config(params_file: str | Path | None = None, assignments: Iterable[str
         name, value = parse_assignment(text)
         values[name] = value
     return RunConfig(**SCHEMA.build(values))
-
-
-def override(cfg: RunConfig, **groups: ParamGroup) -> RunConfig:
-    return replace(cfg, **groups)

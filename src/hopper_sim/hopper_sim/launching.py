@@ -22,7 +22,7 @@ import subprocess
 import sys
 import threading
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from importlib.metadata import entry_points
 from typing import TextIO
@@ -223,15 +223,3 @@ class NodeSet:
     def failed(self, codes: Mapping[str, int]) -> dict[str, int]:
         """The nodes of ``codes`` that exited with a non-zero code."""
         return {name: rc for name, rc in codes.items() if rc != 0}
-
-
-def run_until(nodes: NodeSet, done: Callable[[], bool], timeout: float, poll: float = 0.02) -> bool:
-    """Poll ``done`` until it is true (True), a node died or ``timeout`` passed (False)."""
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if done():
-            return True
-        if any(c.returncode is not None and not c.stopping for c in nodes.children.values()):
-            return False
-        time.sleep(poll)
-    return done()

@@ -98,9 +98,6 @@ class BagWriter:
         self.flushed = self.written
         self.last_flush = time.monotonic()
 
-    def flush_due(self, period_s: float) -> bool:
-        return time.monotonic() - self.last_flush >= period_s
-
     def close(self) -> None:
         """Close the storage and write the final ``metadata.yaml``."""
         if self._writer.storage is not None:
