@@ -48,7 +48,8 @@ def test_lockstep_1khz_recording_loses_nothing(node_set, client, tmp_path):
     subs = [client.subscriptions[t] for t in UPSTREAM]
     ready = lambda: client.spin_until(lambda: all(s.get_publisher_count() for s in subs), 0.05)  # noqa: E731
     rec = record_lockstep(node_set, cfg, tmp_path / "bag", tmp_path, extra_subscribers=1, ready=ready)
-    client.spin_until(lambda: len(client.applied) >= n, 10.0)
+    # the client is a Python reader of ten topics and may still be working through its queue
+    client.spin_until(lambda: len(client.applied) >= n and all(len(client.state[t]) >= n for t in c.STATE_TOPICS), 10.0)
     meta = yaml.safe_load((tmp_path / "bag" / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
     counts = json.loads(meta["custom_data"]["hopper.recorder"])
     assert rec.received == rec.written == counts["written"] == meta["message_count"] > 0
