@@ -134,3 +134,38 @@ def test_watchdog_zeroes_the_motor_when_the_controller_dies_and_a_restart_takes_
 
     assert client.spin_until(taken_over, WAIT_S, node_set), node_log(node_set, "controller")
     assert min(ns for ns in client.command if ns > last_command) > restart_from  # the new controller answers
+
+
+def test_a_stale_reference_gives_no_command(node_set, ros_context, tmp_path):
+    """Realtime: the controller steps only with a reference within node.command_timeout of the state."""
+    from geometry_msgs.msg import PoseStamped, TwistStamped
+    from ros_helpers import start_suite
+
+    from hopper_msgs.conversions import reference_messages
+    from hopper_msgs.types import ToeReference
+
+    cfg = realtime_config()
+    client = ContractClient(ros_context, "skew_client", topics=(c.TOE_FORCE, c.MOTOR_COMMAND))
+    pubs = [client.node.create_publisher(kind, topic, c.SENSOR_QOS)
+            for kind, topic in zip((PoseStamped, TwistStamped), c.REFERENCE_TOPICS, strict=True)]
+    try:
+        params = start_suite(node_set, cfg, tmp_path, names=("controller",))  # our reference, not the node
+        start_node(node_set, cfg, params, "plant")
+
+        def stream_reference(stamp_s, seconds: float) -> None:
+            end = client.node.get_clock().now().nanoseconds + seconds * 1e9
+            while client.node.get_clock().now().nanoseconds < end:
+                for pub, msg in zip(pubs, reference_messages(ToeReference(stamp_s(), 0.0, 0.0)), strict=True):
+                    pub.publish(msg)
+                client.spin_for(0.005)
+
+        assert client.spin_until(lambda: len(client.state[c.TOE_FORCE]) > 50, WAIT_S, node_set)
+        stream_reference(lambda: 0.0, 1.0)  # a reference stuck at t = 0
+        limit_ns = round((cfg.node.command_timeout + cfg.timing.period) * 1e9)
+        assert max(client.state[c.TOE_FORCE]) > 10 * limit_ns  # the plant ran on meanwhile
+        assert [ns for ns in client.command if ns > limit_ns] == []
+        assert "is stale for the state" in node_log(node_set, "controller")
+        stream_reference(lambda: max(client.state[c.TOE_FORCE]) * 1e-9, 1.0)  # a current reference
+        assert [ns for ns in client.command if ns > limit_ns], node_log(node_set, "controller")
+    finally:
+        client.close()

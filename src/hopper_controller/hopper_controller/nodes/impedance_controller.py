@@ -6,7 +6,9 @@ the motor command and alpha stamped like the sample.
 * ``lockstep``: event-driven; computes sample k as soon as state k and reference k are both in, once
   (a re-sent sample gets the same command again, without stepping the law twice).
 * ``realtime``: a wall-clock timer at the control rate steps the law once per new state sample, with
-  the newest reference.
+  the newest reference, but only if that reference is at most ``node.command_timeout`` away from the
+  state's stamp: a stale reference (its node stopped, or its sim-time clock not synced to /clock yet)
+  gives no command, and the plant's watchdog then sets the motor force to zero.
 
 Every group of :class:`ControllerConfig` is declared; its dynamic fields (gains, F_lim, alpha
 settings) may change at run time and reach the law through :meth:`HopperController.update`.
@@ -79,6 +81,7 @@ class ControllerNode(Node):
         self.controller = HopperController(ControllerConfig(**{n: values[cls.PREFIX] for n, cls in groups.items()}))
         watch_groups(self, [groups[n] for n in groups if n != "timing"], self._on_params)
         self.lockstep = values["node"].mode == "lockstep"
+        self.max_ref_skew = values["node"].command_timeout
         if self.lockstep:
             self.set_parameters([Parameter("use_sim_time", value=True)])
         self._cmd_pub = self.create_publisher(WrenchStamped, c.MOTOR_COMMAND, c.COMMAND_QOS)
@@ -145,8 +148,15 @@ class ControllerNode(Node):
         if st is None or ref is None:
             return
         ns = stamp_ns(to_stamp(st.t))
-        if ns > self.last_ns:
-            self._compute(st, ref, ns)
+        if ns <= self.last_ns:
+            return
+        if abs(st.t - ref.t) > self.max_ref_skew:
+            self.get_logger().warning(
+                f"reference at {ref.t:.3f} s is stale for the state at {st.t:.3f} s: no command",
+                throttle_duration_sec=1.0,
+            )
+            return
+        self._compute(st, ref, ns)
 
     def _compute(self, st: RobotState, ref: ToeReference, ns: int) -> None:
         self.last = self.controller.step(st, ref)
