@@ -30,8 +30,14 @@ from hopper_msgs.conversions import wrench
 WAIT_S = 60.0
 
 
+REALTIME_RATE_HZ = 250.0
+"""Three Python nodes at 1 kHz saturate this 2-core machine (bench/nodes.py measures it), and a
+test client that falls behind loses samples; these tests check behaviour, not capacity, so they run
+the realtime mode at a rate the machine keeps up with."""
+
+
 def realtime_config(*assignments: str):
-    return suite_config("node.mode=realtime", *assignments)
+    return suite_config("node.mode=realtime", f"timing.control_rate_hz={REALTIME_RATE_HZ}", *assignments)
 
 
 def test_realtime_nodes_run_on_their_timers_and_close_the_loop(node_set, ros_context, tmp_path):
