@@ -10,10 +10,10 @@ PKGS   := src/hopper_msgs src/hopper_controller src/hopper_sim
 
 venv: $(STAMP)
 
-$(STAMP): requirements.txt requirements.lock src/hopper_msgs/setup.py src/hopper_controller/setup.py src/hopper_sim/setup.py
+$(STAMP): requirements.txt requirements.lock venv-scripts.cfg $(foreach p,$(PKGS),$(p)/setup.py $(p)/setup.cfg)
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check -c requirements.lock -r requirements.txt
-	$(BIN)/python -m pip install --quiet --no-deps --no-build-isolation $(addprefix -e ,$(PKGS))
+	DIST_EXTRA_CONFIG=$(CURDIR)/venv-scripts.cfg $(BIN)/python -m pip install --quiet --no-deps --no-build-isolation $(addprefix -e ,$(PKGS))
 	@touch $@
 
 test: venv lint pytest

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import ast
-import os
+import configparser
+import importlib
+import sys
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -35,17 +37,23 @@ def test_package_xml_is_format_3_with_the_right_name(pkg):
 
 
 @pytest.mark.parametrize("pkg", PACKAGES)
-def test_every_executable_has_an_executable_shim_calling_its_target(pkg):
-    executables = _setup_constant(pkg, "EXECUTABLES")
-    scripts = ROOT / "src" / pkg / "scripts"
-    for name, target in executables.items():
-        shim = scripts / name
-        assert shim.is_file(), f"src/{pkg}/scripts/{name} missing"
-        assert os.access(shim, os.X_OK), f"src/{pkg}/scripts/{name} is not executable"
+def test_setup_cfg_installs_the_executables_to_lib_package_as_ament_python_does(pkg):
+    """colcon build then puts ``plant``, ``player``, ... in lib/<pkg> (``ros2 run``), not on PATH."""
+    cfg = configparser.ConfigParser(interpolation=None)
+    cfg.read(ROOT / "src" / pkg / "setup.cfg")
+    assert cfg["develop"]["script_dir"] == f"$base/lib/{pkg}"
+    assert cfg["install"]["install_scripts"] == f"$base/lib/{pkg}"
+    for name, target in _setup_constant(pkg, "EXECUTABLES").items():
         module, func = target.split(":")
-        text = shim.read_text()
-        assert text.startswith("#!/usr/bin/env python3")
-        assert f"from {module} import {func}" in text
-    if scripts.is_dir():
-        extra = {p.name for p in scripts.iterdir()} - set(executables)
-        assert not extra, f"shims without an EXECUTABLES entry: {extra}"
+        assert callable(getattr(importlib.import_module(module), func)), name
+    assert not (ROOT / "src" / pkg / "scripts").exists()  # console scripts carry the building interpreter
+
+
+def test_the_venv_keeps_its_executables_in_bin():
+    """``make venv`` overrides the packages' setup.cfg (DIST_EXTRA_CONFIG) so ``.venv/bin/hopper`` exists."""
+    cfg = configparser.ConfigParser(interpolation=None)
+    cfg.read(ROOT / "venv-scripts.cfg")
+    assert cfg["install"]["install_scripts"] == cfg["develop"]["script_dir"] == "$base/bin"
+    assert "DIST_EXTRA_CONFIG=$(CURDIR)/venv-scripts.cfg" in (ROOT / "Makefile").read_text()
+    for name in ("hopper", "plant", "impedance_controller", "reference", "recorder", "player"):
+        assert (Path(sys.executable).parent / name).is_file(), name

@@ -1,13 +1,10 @@
 """ament_python package hopper_msgs (also pip-installable: pip install -e src/hopper_msgs)."""
 
-from pathlib import Path
-
 from setuptools import find_packages, setup
 
-HERE = Path(__file__).resolve().parent
 PACKAGE = "hopper_msgs"
-# ros2 run executables: name -> module:function. Each has a shim in scripts/ installed to
-# lib/hopper_msgs (where ros2 run looks in a colcon workspace); pip puts the console scripts in bin/.
+# ros2 run executables: name -> module:function, console scripts that setup.cfg installs to lib/<package>
+# (colcon build; their shebang is the interpreter that built them). pip install -e puts them in the venv's bin/.
 EXECUTABLES: dict[str, str] = {}
 SCRIPTS: list[str] = []
 
@@ -18,7 +15,6 @@ setup(
     data_files=[
         ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
         (f"share/{PACKAGE}", ["package.xml"]),
-        (f"lib/{PACKAGE}", [str(p.relative_to(HERE)) for p in sorted(HERE.glob("scripts/*"))]),
     ],
     install_requires=["pyyaml"],
     zip_safe=True,

@@ -6,8 +6,8 @@ from setuptools import find_packages, setup
 
 HERE = Path(__file__).resolve().parent
 PACKAGE = "hopper_sim"
-# ros2 run executables: name -> module:function. Each has a shim in scripts/ installed to
-# lib/hopper_sim (where ros2 run looks in a colcon workspace); pip puts the console scripts in bin/.
+# ros2 run executables: name -> module:function, console scripts that setup.cfg installs to lib/<package>
+# (colcon build; their shebang is the interpreter that built them). pip install -e puts them in the venv's bin/.
 EXECUTABLES = {
     "plant": "hopper_sim.nodes.plant:main",
     "recorder": "hopper_sim.nodes.recorder:main",
@@ -25,7 +25,6 @@ setup(
         # config/ and launch/ are symlinks to the workspace-level folders.
         (f"share/{PACKAGE}/config", ["config/hopper.yaml"]),
         (f"share/{PACKAGE}/launch", [str(p.relative_to(HERE)) for p in sorted(HERE.glob("launch/*.py"))]),
-        (f"lib/{PACKAGE}", [str(p.relative_to(HERE)) for p in sorted(HERE.glob("scripts/*"))]),
     ],
     install_requires=["hopper_msgs", "hopper_controller", "numpy", "scipy", "matplotlib", "rosbags"],
     zip_safe=True,
