@@ -26,7 +26,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "test"))
 from ros_helpers import ContractClient, reserve_domain_id, start_observed, suite_config
 
 from hopper_msgs import contract as c
-from hopper_sim.launching import NodeSet, ros_env
+from hopper_sim.system.processes import NodeSet, ros_env
 
 
 def lockstep_rtf(ctx: Context, duration: float, tmp: Path) -> None:

@@ -8,8 +8,8 @@ from pathlib import Path
 from rclpy.serialization import serialize_message
 
 from hopper_msgs import contract
-from hopper_msgs.conversions import alpha_msg, pose, twist, wrench
-from hopper_sim.bag.writer import PARAMS_KEY, BagWriter, QosSpec
+from hopper_msgs.ros.conversions import alpha_msg, pose, twist, wrench
+from hopper_sim.bag.writer import PARAMS_KEY, BagWriter
 from hopper_sim.closed_loop import RunLog
 from hopper_sim.config import RunConfig
 
@@ -40,7 +40,7 @@ def write_log_bag(
     w = BagWriter(path, storage, {PARAMS_KEY: json.dumps(cfg.as_dict())})
     for t in contract.TOPICS:
         if t.name != contract.CLOCK and t.name not in skip:
-            w.add_topic(f"{contract.NAMESPACE}/{t.name}", t.type, QosSpec(depth=t.qos.depth))
+            w.add_topic(f"{contract.NAMESPACE}/{t.name}", t.type, t.qos)
     for k in range(len(log.t)):
         stamp = int(round(float(log.t[k]) * 1e9))
         for name, msg in sample_messages(log, k):

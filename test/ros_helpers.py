@@ -31,10 +31,11 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import Float64, UInt64
 
 from hopper_msgs import contract as c
-from hopper_msgs.conversions import stamp_ns
-from hopper_sim.cli.launch import NODES, node_args, resolved_params
+from hopper_msgs.ros import qos
+from hopper_msgs.ros.conversions import stamp_ns
 from hopper_sim.config import RunConfig, load_config
-from hopper_sim.launching import NodeSet, node_command, reserve_domains, ros_env
+from hopper_sim.system.node_table import BY_NAME, CONTROL_LOOP, ros_args, write_params_file
+from hopper_sim.system.processes import NodeSet, node_command, reserve_domains, ros_env
 
 REPO = Path(__file__).resolve().parents[1]
 CONFIG = REPO / "config" / "hopper.yaml"
@@ -88,10 +89,10 @@ def suite_config(*assignments: str) -> RunConfig:
 
 def start_suite(nodes: NodeSet, cfg: RunConfig, tmp: Path, names: Iterable[str] = ("plant", "reference", "controller")):
     """Start the named nodes of ``hopper launch`` from one resolved params file; returns its path."""
-    params = resolved_params(cfg, tmp / "params.yaml")
-    for name, package, executable in NODES:
-        if name in names:
-            nodes.start(name, node_command(package, executable, node_args(params, cfg, name)))
+    params = write_params_file(cfg, tmp / "params.yaml")
+    for spec in CONTROL_LOOP:
+        if spec.name in names:
+            start_node(nodes, cfg, params, spec.name)
     return params
 
 
@@ -115,9 +116,8 @@ def start_observed(nodes: NodeSet, client: ContractClient, cfg: RunConfig, tmp: 
 
 def start_node(nodes: NodeSet, cfg: RunConfig, params: Path, name: str) -> None:
     """(Re)start one node of the suite with the suite's params file."""
-    for n, package, executable in NODES:
-        if n == name:
-            nodes.start(name, node_command(package, executable, node_args(params, cfg, name)))
+    spec = BY_NAME[name]
+    nodes.start(name, node_command(spec.package, spec.executable, ros_args(params)))
 
 
 def node_log(nodes: NodeSet, name: str) -> str:
@@ -164,14 +164,14 @@ class ContractClient:
         sub(WrenchStamped, c.APPLIED_FORCE, self._recorder(self.applied, value[WrenchStamped], ""), rec)
         sub(Float64, c.ALPHA, lambda m: self.alpha.append(m.data), rec)
         sub(ClockMsg, c.CLOCK, lambda m: self.clock.append(stamp_ns(m.clock)), rec)
-        sub(UInt64, c.REFUSED_COMMANDS, self._on_refused, c.LATCHED_QOS)
+        sub(UInt64, c.REFUSED_COMMANDS, self._on_refused, qos.LATCHED)
         self._command_pub = None
 
     def publish_command(self, msg: WrenchStamped) -> None:
         """Publish on the motor command topic (created on first use: a lockstep plant starts when it
         sees a command publisher, which must be the controller)."""
         if self._command_pub is None:
-            self._command_pub = self.node.create_publisher(WrenchStamped, c.MOTOR_COMMAND, c.COMMAND_QOS)
+            self._command_pub = self.node.create_publisher(WrenchStamped, c.MOTOR_COMMAND, qos.COMMAND)
             self.spin_until(lambda: self._command_pub.get_subscription_count() > 0, 10.0)
             self.spin_for(0.5)  # matched on this side; give the plant's reader time to match too
         self._command_pub.publish(msg)

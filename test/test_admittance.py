@@ -22,8 +22,8 @@ import pytest
 from hopper_controller.admittance import y_rob
 from hopper_controller.impedance import ImpedanceLaw
 from hopper_controller.params import ImpedanceParams
-from hopper_sim.dynamics import PointMass
-from hopper_sim.params import RobotParams
+from hopper_sim.physics.dynamics import PointMass
+from hopper_sim.physics.params import RobotParams
 
 T = 1e-3
 FORCE_SLICES = 10

@@ -10,10 +10,10 @@ from pathlib import Path
 import pytest
 from bag_fixtures import write_log_bag
 
+from hopper_sim.analysis.metrics import format_table, run_metrics
 from hopper_sim.cli import main
 from hopper_sim.closed_loop import simulate
 from hopper_sim.config import load_config
-from hopper_sim.metrics import format_table, run_metrics
 
 
 @pytest.fixture(scope="module")

@@ -13,9 +13,10 @@ import pytest
 from bag_fixtures import write_log_bag
 from rosbags.rosbag2 import Reader
 
+from hopper_sim.bag.errors import BagError
 from hopper_sim.bag.info import bag_info
 from hopper_sim.bag.reader import read_run
-from hopper_sim.bag.repair import BagError, repair
+from hopper_sim.bag.repair import repair
 from hopper_sim.bag.writer import PARAMS_KEY
 from hopper_sim.closed_loop import simulate
 from hopper_sim.config import load_config

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 from rclpy.serialization import serialize_message
 
-from hopper_msgs.conversions import alpha_msg, pose, wrench
+from hopper_msgs.ros.conversions import alpha_msg, pose, wrench
 from hopper_sim.bag.playback import header_stamp_ns, samples, schedule
 from hopper_sim.bag.reader import BagMessage
 

@@ -18,12 +18,12 @@ from ros_helpers import (  # noqa: F401 (fixtures)
 from rosbags.rosbag2 import Reader
 
 from hopper_msgs import contract as c
-from hopper_msgs.conversions import stamp_ns, to_stamp
+from hopper_msgs.ros.conversions import stamp_ns, to_stamp
 from hopper_sim.bag.reader import read_run
 from hopper_sim.bag.repair import repair
-from hopper_sim.bag.session import UPSTREAM, _command, record_lockstep, recorder_matched, recorder_progress
-from hopper_sim.cli.launch import resolved_params
 from hopper_sim.closed_loop import simulate
+from hopper_sim.system.node_table import write_params_file
+from hopper_sim.system.session import UPSTREAM, command_of, record_lockstep, recorder_matched, recorder_progress
 
 STAMPED = (*c.STATE_TOPICS, *c.REFERENCE_TOPICS, c.MOTOR_COMMAND, c.APPLIED_FORCE)
 
@@ -74,15 +74,15 @@ def test_sigkill_then_repair_keeps_the_flushed_prefix(node_set, tmp_path):
     cfg = suite_config("sim.duration=3.0", "bag.flush_period=0.2").with_values(
         {"node.min_subscribers": 2, "bag.output": str(tmp_path / "bag")}
     )
-    params = resolved_params(cfg, tmp_path / "params.yaml")
+    params = write_params_file(cfg, tmp_path / "params.yaml")
     for name in ("recorder", "reference", "controller"):
-        node_set.start(name, _command(name, params, cfg))
+        node_set.start(name, command_of(name, params))
     rec = node_set.children["recorder"]
     deadline = time.monotonic() + 60
     while not set(UPSTREAM) <= recorder_matched(rec.lines):
         assert time.monotonic() < deadline, "\n".join(rec.lines)
         time.sleep(0.05)
-    node_set.start("plant", _command("plant", params, cfg))
+    node_set.start("plant", command_of("plant", params))
     while (recorder_progress(rec.lines) or 0.0) < 0.3:
         assert time.monotonic() < deadline and node_set.children["plant"].returncode is None, "\n".join(rec.lines)
         time.sleep(0.05)
@@ -102,8 +102,8 @@ def test_sigkill_then_repair_keeps_the_flushed_prefix(node_set, tmp_path):
 
 def test_sigterm_closes_the_bag_cleanly(node_set, tmp_path):
     cfg = suite_config("bag.storage=sqlite3").with_values({"bag.output": str(tmp_path / "bag")})
-    params = resolved_params(cfg, tmp_path / "params.yaml")
-    node_set.start("recorder", _command("recorder", params, cfg))
+    params = write_params_file(cfg, tmp_path / "params.yaml")
+    node_set.start("recorder", command_of("recorder", params))
     rec = node_set.children["recorder"]
     deadline = time.monotonic() + 30
     while not any("recording" in line for line in rec.lines):
@@ -116,3 +116,24 @@ def test_sigterm_closes_the_bag_cleanly(node_set, tmp_path):
     assert meta["storage_identifier"] == "sqlite3" and len(meta["topics_with_message_count"]) == len(c.TOPICS)
     with Reader(tmp_path / "bag") as r:
         assert r.message_count == 0 and f"{c.NAMESPACE}/{c.TOE_FORCE}" in r.topics
+
+
+def test_the_bag_carries_the_parameters_the_nodes_ran_with_not_the_recorders(node_set, tmp_path):
+    """A recorder started on its own (as `ros2 run hopper_sim recorder` with the default params file) stores
+    the plant's and the controller's values, which they publish latched on their */parameters topics."""
+    run = suite_config("sim.duration=0.3", "alpha.f_lim=75", "node.min_subscribers=2")
+    own = suite_config().with_values({"bag.output": str(tmp_path / "bag")})  # sim.duration 5, f_lim 60
+    assert own.sim.duration != run.sim.duration and own.alpha.f_lim != run.alpha.f_lim
+    rec_params = write_params_file(own, tmp_path / "recorder.yaml")
+    run_params = write_params_file(run, tmp_path / "run.yaml")
+    node_set.start("recorder", command_of("recorder", rec_params))
+    for name in ("reference", "controller", "plant"):
+        node_set.start(name, command_of(name, run_params))
+    assert node_set.wait("plant", 120) == 0, "\n".join(node_set.children["plant"].lines)
+    assert node_set.stop("recorder", timeout=15.0) == 0, "\n".join(node_set.children["recorder"].lines)
+    params = read_run(tmp_path / "bag").params
+    assert params["sim.duration"] == 0.3 and params["alpha.f_lim"] == 75.0
+    assert params["bag.output"] == str(tmp_path / "bag")  # the recorder's own group is its own
+    with Reader(tmp_path / "bag") as r:
+        for topic in c.PARAMETER_TOPICS:
+            assert r.topics[f"{c.NAMESPACE}/{topic}"].msgcount >= 1, topic

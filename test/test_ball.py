@@ -2,7 +2,7 @@
 
 Two closed forms are used, and each test says which:
 
-* gravity kept in contact (``hopper_sim.ball.contact_closed_form``): the exact solution of
+* gravity kept in contact (``hopper_sim.physics.ball.contact_closed_form``): the exact solution of
   m y'' + b y' + k y = -m g from y = 0, y' = -v_in; the simulation must match it tightly;
 * no gravity: e = exp(-zeta pi / sqrt(1 - zeta^2)), contact duration pi / omega_d, which the ball with
   gravity matches only to the size of the static deflection m g / k against the indentation
@@ -15,9 +15,9 @@ import math
 
 import pytest
 
-from hopper_sim.ball import bounces, contact_closed_form, simulate_ball
-from hopper_sim.dynamics import PointMass, Stop
-from hopper_sim.params import BallParams
+from hopper_sim.physics.ball import bounces, contact_closed_form, simulate_ball
+from hopper_sim.physics.dynamics import PointMass, Stop
+from hopper_sim.physics.params import BallParams
 
 G = 9.81
 BALL = BallParams()  # m = 1 kg, k = 1e6 N/m, b = 60 N s/m, h = 1 m (Section 3)

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from hopper_controller.reference import hop_reference
+from hopper_sim.analysis.metrics import run_metrics
 from hopper_sim.closed_loop import SIGNALS, simulate
 from hopper_sim.config import load_config
-from hopper_sim.metrics import run_metrics
 
 
 @pytest.fixture(scope="module")

@@ -15,7 +15,8 @@ from ros_helpers import REPO, ros_context_fixture, ros_domain_fixture  # noqa: F
 
 from hopper_controller.params import AlphaParams, ControllerParams
 from hopper_msgs import contract as c
-from hopper_msgs.conversions import (
+from hopper_msgs.params import NodeParams, ParamError, iter_specs
+from hopper_msgs.ros.conversions import (
     from_stamp,
     reference_from_messages,
     reference_messages,
@@ -24,10 +25,10 @@ from hopper_msgs.conversions import (
     state_messages,
     to_stamp,
 )
-from hopper_msgs.params import NodeParams, ParamError, iter_specs
-from hopper_msgs.ros_params import declare_groups, read_groups, watch_groups
+from hopper_msgs.ros.params import declare_groups, read_groups, watch_groups
+from hopper_msgs.ros.qos import profile
 from hopper_msgs.types import RobotState, ToeReference
-from hopper_sim.params import RobotParams
+from hopper_sim.physics.params import RobotParams
 
 
 def message_class(type_name: str):
@@ -42,7 +43,7 @@ def test_every_topic_names_an_importable_standard_message_and_resolves_under_the
         assert topic.name.startswith("/") == (topic.name == c.CLOCK)  # relative, so __ns remaps work
     assert set(c.STATE_TOPICS) | set(c.REFERENCE_TOPICS) <= {t.name for t in c.TOPICS if t.core}
     for name in (*c.STATE_TOPICS, *c.REFERENCE_TOPICS, c.MOTOR_COMMAND, c.CLOCK):
-        assert c.TOPIC_BY_NAME[name].qos.reliability == ReliabilityPolicy.RELIABLE  # lockstep loses nothing
+        assert profile(c.TOPIC_BY_NAME[name].qos).reliability == ReliabilityPolicy.RELIABLE  # lockstep loses nothing
 
 
 def test_readme_table_matches_the_contract():
@@ -53,7 +54,7 @@ def test_readme_table_matches_the_contract():
     for t in c.TOPICS:
         kind, qos, role = table[t.name]
         assert kind == t.type and role == ("core" if t.core else "diagnostic")
-        assert qos.split()[0] == t.qos.reliability.name and qos.split()[-1] == t.qos.durability.name
+        assert qos.split()[0] == t.qos.reliability.upper() and qos.split()[-1] == t.qos.durability.upper()
         assert f"KEEP_LAST {t.qos.depth}" in qos
 
 
@@ -140,5 +141,28 @@ def test_run_time_changes_are_validated_refused_with_a_reason_and_reported(ros_c
         assert read_groups(node, [AlphaParams])["alpha"] == AlphaParams(f_lim=90.0)
         nan = node.set_parameters([Parameter("controller.alpha_fixed", value=math.nan)])[0]
         assert not nan.successful
+    finally:
+        node.destroy_node()
+
+
+def test_an_integer_for_a_float_parameter_is_accepted_at_run_time_as_the_service_sets_it(ros_context):
+    """``ros2 param set /hopper/impedance_controller alpha.f_lim 50``: the parameter service passes an
+    INTEGER parameter to set_parameters_atomically; it is widened to 50.0 (rclpy alone refuses it)."""
+    node = make_node(ros_context)
+    changes = []
+    try:
+        declare_groups(node, GROUPS, runtime=["alpha"])
+        plain = node.set_parameters_atomically([Parameter("alpha.f_lim", Parameter.Type.INTEGER, 50)])
+        assert not plain.successful and "Wrong parameter type" in plain.reason  # without watch_groups
+        watch_groups(node, [AlphaParams], changes.append)
+        ok = node.set_parameters_atomically([Parameter("alpha.f_lim", Parameter.Type.INTEGER, 50)])
+        assert ok.successful, ok.reason
+        value = node.get_parameter("alpha.f_lim")
+        assert value.type_ == Parameter.Type.DOUBLE and value.value == 50.0
+        assert changes[-1] == {"alpha": AlphaParams(f_lim=50.0)}
+        bad = node.set_parameters_atomically([Parameter("alpha.f_lim", Parameter.Type.INTEGER, -5)])
+        assert not bad.successful and "alpha.f_lim out of range" in bad.reason  # the descriptor's range
+        counts = node.set_parameters_atomically([Parameter("alpha.integrator", Parameter.Type.INTEGER, 3)])
+        assert not counts.successful  # an integer for a string parameter is still refused
     finally:
         node.destroy_node()

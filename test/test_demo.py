@@ -11,9 +11,9 @@ from pathlib import Path
 import pytest
 from ros_helpers import CONFIG, ros_domain_fixture  # noqa: F401 (fixture)
 
+from hopper_sim.analysis.metrics import run_metrics
 from hopper_sim.closed_loop import simulate
 from hopper_sim.config import load_config
-from hopper_sim.metrics import run_metrics
 
 HOPPER = str(Path(sys.executable).with_name("hopper"))
 

@@ -1,4 +1,4 @@
-"""Exact piecewise-linear point-mass dynamics (hopper_sim.dynamics) against independent computations."""
+"""Exact piecewise-linear point-mass dynamics (hopper_sim.physics.dynamics) against independent computations."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from hopper_sim.dynamics import PointMass, Stop, oscillator_transition
+from hopper_sim.physics.dynamics import PointMass, Stop, oscillator_transition
 
 
 @pytest.mark.parametrize(("k", "r"), [(1e4, 40.0), (1e4, 2000.0), (1e4, 2.0 * math.sqrt(1e4 * 1.3)), (1e6, 60.0)])

@@ -12,9 +12,10 @@ from hopper_controller.force_limit import FLIGHT, HOLD, LIMIT, ForceLimiter
 from hopper_controller.params import ForceLimitParams
 from hopper_msgs.params import ParamError
 from hopper_msgs.types import RobotState, ToeReference
+from hopper_sim.analysis.landings import check_landing, force_limit_extra, predict_drop
+from hopper_sim.analysis.metrics import run_metrics
 from hopper_sim.config import load_config
-from hopper_sim.metrics import run_metrics
-from hopper_sim.report import base_config, check_landing, drop, force_limit_extra, predict_drop, replay_states
+from hopper_sim.report.runs import base_config, drop, replay_states
 
 PERIOD = 1e-3
 

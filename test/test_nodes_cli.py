@@ -3,17 +3,20 @@
 from __future__ import annotations
 
 import ast
+import importlib.util
 import os
 import signal
 import subprocess
 import sys
 import time
+import types
 from pathlib import Path
 
 import pytest
 from ros_helpers import REPO, ros_domain_fixture  # noqa: F401 (fixtures)
 
-from hopper_sim.launching import LaunchError, NodeSet, executable_target, node_command
+from hopper_sim.system.node_table import CONTROL_LOOP
+from hopper_sim.system.processes import LaunchError, NodeSet, executable_target, node_command
 
 HOPPER = [str(Path(sys.executable).with_name("hopper"))]
 LAUNCH_FILE = REPO / "src" / "hopper_sim" / "launch" / "hopper.launch.py"
@@ -30,18 +33,54 @@ def declared_executables() -> dict[str, set[str]]:
     return found
 
 
-def test_launch_file_compiles_and_names_the_three_executables_and_the_config():
-    source = LAUNCH_FILE.read_text()
-    tree = ast.parse(compile(source, str(LAUNCH_FILE), "exec", flags=ast.PyCF_ONLY_AST))
-    nodes = next(n for n in ast.walk(tree) if isinstance(n, ast.Assign) and getattr(n.targets[0], "id", "") == "NODES")
-    named = {(pkg, exe) for pkg, exe, _ in ast.literal_eval(nodes.value)}
-    suite = {("hopper_sim", "plant"), ("hopper_controller", "reference"), ("hopper_controller", "impedance_controller")}
-    assert named == suite
+class _Recorded:
+    """A stand-in for a launch action: keeps its arguments."""
+
+    def __init__(self, *args, **kwargs):
+        self.args, self.kwargs = args, kwargs
+
+
+def _stub_launch_modules(monkeypatch, share: Path) -> None:
+    """Minimal ``launch``/``launch_ros``/``ament_index_python`` so the launch file runs without ROS 2 installed."""
+    names = {
+        "launch": ["LaunchDescription"],
+        "launch.actions": ["DeclareLaunchArgument", "EmitEvent", "RegisterEventHandler"],
+        "launch.event_handlers": ["OnProcessExit"],
+        "launch.events": ["Shutdown"],
+        "launch.substitutions": ["LaunchConfiguration"],
+        "launch_ros.actions": ["Node"],
+    }
+    for module, classes in names.items():
+        mod = types.ModuleType(module)
+        for cls in classes:
+            setattr(mod, cls, type(cls, (_Recorded,), {}))
+        monkeypatch.setitem(sys.modules, module, mod)
+    ament = types.ModuleType("ament_index_python.packages")
+    ament.get_package_share_directory = lambda pkg: str(share / pkg)
+    monkeypatch.setitem(sys.modules, "ament_index_python.packages", ament)
+
+
+def test_launch_file_runs_the_node_table_and_shuts_down_when_the_plant_exits(monkeypatch, tmp_path):
+    _stub_launch_modules(monkeypatch, tmp_path)
+    spec = importlib.util.spec_from_file_location("hopper_launch_file", LAUNCH_FILE)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    actions = module.generate_launch_description().args[0]
+    nodes = [a for a in actions if type(a).__name__ == "Node"]
+    assert [(n.kwargs["package"], n.kwargs["executable"]) for n in nodes] == [
+        (s.package, s.executable) for s in CONTROL_LOOP
+    ]
+    for n in nodes:  # no use_sim_time from the launch file: the nodes follow the plant's /clock themselves
+        assert not any("use_sim_time" in p for p in n.kwargs["parameters"] if isinstance(p, dict))
+    handlers = [a.args[0] for a in actions if type(a).__name__ == "RegisterEventHandler"]
+    assert len(handlers) == 1 and handlers[0].kwargs["target_action"] is nodes[0]  # the plant
+    assert type(handlers[0].kwargs["on_exit"][0].kwargs["event"]).__name__ == "Shutdown"
+    config = [a for a in actions if type(a).__name__ == "DeclareLaunchArgument" and a.args[0] == "params_file"]
+    assert config[0].kwargs["default_value"] == str(tmp_path / "hopper_sim" / "config" / "hopper.yaml")
     executables = declared_executables()
-    for pkg, exe in named:
-        assert exe in executables[pkg]
-        assert executable_target(pkg, exe).endswith(":main")  # installed as a console script of that package
-    assert '"config" / "hopper.yaml"' in source and "get_package_share_directory(\"hopper_sim\")" in source
+    for s in CONTROL_LOOP:
+        assert s.executable in executables[s.package]
+        assert executable_target(s.package, s.executable).endswith(":main")  # a console script of that package
     assert (REPO / "src" / "hopper_sim" / "config" / "hopper.yaml").exists()  # what setup.py installs to share/
 
 

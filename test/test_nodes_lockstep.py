@@ -29,7 +29,7 @@ from ros_helpers import (  # noqa: F401 (fixtures)
 from hopper_controller.controller import HopperController
 from hopper_controller.reference import toe_reference
 from hopper_msgs import contract as c
-from hopper_msgs.conversions import stamp_ns, to_stamp, wrench
+from hopper_msgs.ros.conversions import stamp_ns, to_stamp, wrench
 from hopper_sim.closed_loop import make_plant, simulate
 
 TOL = 1e-9

@@ -25,7 +25,8 @@ from ros_helpers import (  # noqa: F401 (fixtures)
 
 from hopper_controller.reference import toe_reference
 from hopper_msgs import contract as c
-from hopper_msgs.conversions import wrench
+from hopper_msgs.ros import qos
+from hopper_msgs.ros.conversions import wrench
 
 WAIT_S = 60.0
 
@@ -57,7 +58,7 @@ def check_realtime_loop(node_set, client, tmp_path):
         # discovery may deliver after the first state samples on a loaded machine
         lambda: len(client.command) >= 300
         and len(client.state[c.TOE_FORCE]) >= 300
-        and len(client.reference[c.REFERENCE_TWIST]) > 10,
+        and sum(ns <= 10**15 for ns in client.reference[c.REFERENCE_TWIST]) > 10,  # simulated-time stamps
         WAIT_S,
         node_set,
     )
@@ -70,8 +71,10 @@ def check_realtime_loop(node_set, client, tmp_path):
     assert answered and answered <= set(stamps)  # commands carry the stamp of the sample they answer
     applied = np.array(list(client.applied.values()))
     assert np.isfinite(applied).all() and np.abs(applied).max() > 0.0  # the controller's force reaches the plant
-    refs = client.reference[c.REFERENCE_TWIST]
-    assert len(refs) > 10  # the reference streams on its own timer, stamped with the plant's time
+    # The reference streams on its own timer; once the plant's /clock reached it (follow_plant_clock), stamped
+    # with the plant's simulated time (before that, with the system clock: the controller refuses those).
+    refs = {ns: v for ns, v in client.reference[c.REFERENCE_TWIST].items() if ns <= stamps[-1] + 10**9}
+    assert len(refs) > 10
     for ns, v in refs.items():
         assert v == pytest.approx(toe_reference(ns * 1e-9, cfg.scenario, cfg.reference).v, abs=1e-9)
 
@@ -147,12 +150,12 @@ def test_a_stale_reference_gives_no_command(node_set, ros_context, tmp_path):
     from geometry_msgs.msg import PoseStamped, TwistStamped
     from ros_helpers import start_suite
 
-    from hopper_msgs.conversions import reference_messages
+    from hopper_msgs.ros.conversions import reference_messages
     from hopper_msgs.types import ToeReference
 
     cfg = realtime_config()
     client = ContractClient(ros_context, "skew_client", topics=(c.TOE_FORCE, c.MOTOR_COMMAND))
-    pubs = [client.node.create_publisher(kind, topic, c.SENSOR_QOS)
+    pubs = [client.node.create_publisher(kind, topic, qos.SENSOR)
             for kind, topic in zip((PoseStamped, TwistStamped), c.REFERENCE_TOPICS, strict=True)]
     try:
         params = start_suite(node_set, cfg, tmp_path, names=("controller",))  # our reference, not the node

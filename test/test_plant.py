@@ -7,11 +7,11 @@ import math
 import numpy as np
 import pytest
 
+from hopper_sim.analysis.metrics import run_metrics
 from hopper_sim.closed_loop import simulate
 from hopper_sim.config import load_config
-from hopper_sim.metrics import run_metrics
-from hopper_sim.params import RobotParams
-from hopper_sim.plant import HopperPlant, InitialState
+from hopper_sim.physics.params import RobotParams
+from hopper_sim.physics.plant import HopperPlant, InitialState
 
 G = 9.81
 T = 1e-3

@@ -19,9 +19,9 @@ from ros_helpers import (  # noqa: F401 (fixtures)
 
 from hopper_msgs import contract as c
 from hopper_sim.bag.reader import read_run
-from hopper_sim.bag.session import record_lockstep
-from hopper_sim.cli.launch import node_args, resolved_params
-from hopper_sim.launching import node_command
+from hopper_sim.system.node_table import ros_args, write_params_file
+from hopper_sim.system.processes import node_command
+from hopper_sim.system.session import record_lockstep
 
 
 def test_replay_into_a_fresh_controller_reproduces_the_commands(node_set, client, tmp_path):
@@ -33,8 +33,8 @@ def test_replay_into_a_fresh_controller_reproduces_the_commands(node_set, client
     n = len(recorded.signals["t"])
     assert n == 400
 
-    params = resolved_params(cfg, tmp_path / "replay.yaml")
-    node_set.start("controller", node_command("hopper_controller", "impedance_controller", node_args(params, cfg, "c")))
+    params = write_params_file(cfg, tmp_path / "replay.yaml")
+    node_set.start("controller", node_command("hopper_controller", "impedance_controller", ros_args(params)))
     sensors = [*c.STATE_TOPICS, *c.REFERENCE_TOPICS]
     player = node_command("hopper_sim", "player", [str(bag), "--lockstep", c.MOTOR_COMMAND, "--topics", *sensors])
     node_set.start("player", player)

@@ -1,5 +1,5 @@
 """docs/reproduction.md is current: its generated tables equal freshly computed ones, and the numbers
-behind the verdicts agree with closed forms computed here independently of report.py."""
+behind the verdicts agree with closed forms computed here independently of hopper_sim.report."""
 
 from __future__ import annotations
 
@@ -9,6 +9,7 @@ import pytest
 
 from hopper_sim import report
 from hopper_sim.cli import main
+from hopper_sim.report.runs import base_config
 
 
 @pytest.fixture(scope="module")
@@ -43,7 +44,7 @@ def _rows(table: str) -> list[list[str]]:
 
 
 def test_floor_column_is_r_g_times_touchdown_speed(blocks):
-    cfg = report.base_config()
+    cfg = base_config()
     for row in _rows(blocks["claim3"]):
         h = float(row[0])
         floor = cfg.robot.r_g * math.sqrt(2 * cfg.scenario.g * h)
@@ -61,7 +62,7 @@ def test_literal_law_rows_state_what_the_metrics_give(blocks):
 
 
 def test_feasibility_rows_follow_the_closed_forms(blocks):
-    cfg = report.base_config()
+    cfg = base_config()
     m = cfg.robot.m_b + cfg.robot.m_t
     v2 = 2 * cfg.scenario.g * 0.08
     for row in _rows(blocks["feasibility"]):

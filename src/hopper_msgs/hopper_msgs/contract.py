@@ -28,8 +28,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-
 NAMESPACE = "/hopper"
 FRAME_ID = "ground"
 """Frame {A} of the paper: at the ground, z up."""
@@ -46,27 +44,32 @@ ALPHA = "controller/alpha"
 CLOCK = "/clock"
 APPLIED_FORCE = "plant/applied_force"
 REFUSED_COMMANDS = "plant/refused_commands"
+PLANT_PARAMETERS = "plant/parameters"
+CONTROLLER_PARAMETERS = "controller/parameters"
+REFERENCE_PARAMETERS = "reference/parameters"
+PARAMETER_TOPICS = (REFERENCE_PARAMETERS, CONTROLLER_PARAMETERS, PLANT_PARAMETERS)
+"""Each control-loop node's parameter values (JSON ``{"group.field": value}``), latched, so a recorder
+started at any time stores what the run's nodes actually ran with; later entries take precedence."""
 
 
-def _qos(depth: int) -> QoSProfile:
-    return QoSProfile(
-        history=HistoryPolicy.KEEP_LAST,
-        depth=depth,
-        reliability=ReliabilityPolicy.RELIABLE,
-        durability=DurabilityPolicy.VOLATILE,
-    )
+@dataclass(frozen=True)
+class QosSpec:
+    """A QoS profile as data (ROS-free): :mod:`hopper_msgs.ros.qos` makes the rclpy profile of it, the bag
+    writer its rosbag2 ``offered_qos_profiles`` entry."""
+
+    depth: int
+    reliability: str = "reliable"
+    """``reliable`` or ``best_effort``."""
+    durability: str = "volatile"
+    """``volatile`` or ``transient_local``."""
+    history: str = "keep_last"
 
 
-SENSOR_QOS = _qos(100)
-COMMAND_QOS = _qos(100)
-CLOCK_QOS = _qos(100)
-LATEST_QOS = _qos(5)
-LATCHED_QOS = QoSProfile(
-    history=HistoryPolicy.KEEP_LAST,
-    depth=1,
-    reliability=ReliabilityPolicy.RELIABLE,
-    durability=DurabilityPolicy.TRANSIENT_LOCAL,
-)
+SENSOR_QOS = QosSpec(100)
+COMMAND_QOS = QosSpec(100)
+CLOCK_QOS = QosSpec(100)
+LATEST_QOS = QosSpec(5)
+LATCHED_QOS = QosSpec(1, durability="transient_local")
 
 
 @dataclass(frozen=True)
@@ -76,7 +79,7 @@ class Topic:
     name: str
     type: str
     """ROS 2 type name, as rosbag2 metadata spells it."""
-    qos: QoSProfile
+    qos: QosSpec
     meaning: str
     core: bool = True
     """False for diagnostics of the simulated plant node, which a hardware driver need not publish."""
@@ -116,6 +119,11 @@ TOPICS: tuple[Topic, ...] = (
         LATCHED_QOS,
         "diagnostic: number of motor commands refused as NaN/inf",
         core=False,
+    ),
+    *(
+        Topic(name, "std_msgs/msg/String", LATCHED_QOS, "data: JSON of the node's parameters (group.field: value)",
+              core=False)
+        for name in PARAMETER_TOPICS
     ),
 )
 TOPIC_BY_NAME = {t.name: t for t in TOPICS}

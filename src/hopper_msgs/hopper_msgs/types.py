@@ -1,6 +1,6 @@
 """Plain data exchanged between plant, reference and controller (ROS-free).
 
-These are the core's view of one control sample; :mod:`hopper_msgs.conversions` maps them to and
+These are the core's view of one control sample; :mod:`hopper_msgs.ros.conversions` maps them to and
 from the standard messages of the topic contract. They are immutable named tuples rather than frozen
 dataclasses: three are built every control sample, and a tuple is built several times faster.
 """

@@ -19,7 +19,7 @@ from hopper_controller.reference import drop_reference, hop_reference, toe_refer
 from hopper_msgs.types import ToeReference
 
 from .config import RunConfig
-from .plant import HopperPlant, InitialState
+from .physics.plant import HopperPlant, InitialState
 
 
 def initial_state(cfg: RunConfig) -> InitialState:

@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+import os
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
@@ -20,7 +21,7 @@ from hopper_msgs.params import (
 )
 
 from .bag.params import BagParams
-from .params import BallParams, RobotParams, SimParams
+from .physics.params import BallParams, RobotParams, SimParams
 
 
 @dataclass(frozen=True)
@@ -59,15 +60,34 @@ class RunConfig:
 SCHEMA = Schema(type(f.default) for f in fields(RunConfig))  # type: ignore[misc]
 GROUPS: dict[str, type[ParamGroup]] = SCHEMA.groups
 
-DEFAULT_PARAMS_FILE = Path(__file__).resolve().parents[3] / "config" / "hopper.yaml"
+SOURCE_PARAMS_FILE = Path(__file__).resolve().parents[3] / "config" / "hopper.yaml"
 """``config/hopper.yaml`` of the source tree (editable installs and the repository checkout)."""
 
 
-def load_config(params_file: str | Path | None = None, assignments: Iterable[str] = ()) -> RunConfig:
-    """Defaults, then ``params_file`` (ROS 2 params-file format), then ``name=value`` assignments."""
-    values: dict[str, Any] = {}
+def installed_params_file(prefixes: str | None = None) -> Path | None:
+    """``share/hopper_sim/config/hopper.yaml`` of the first ``AMENT_PREFIX_PATH`` prefix that has the
+    package registered in its ament index (a colcon install), as ament_index_python would find it."""
+    prefixes = os.environ.get("AMENT_PREFIX_PATH", "") if prefixes is None else prefixes
+    for prefix in filter(None, prefixes.split(os.pathsep)):
+        base = Path(prefix) / "share"
+        candidate = base / "hopper_sim" / "config" / "hopper.yaml"
+        if (base / "ament_index" / "resource_index" / "packages" / "hopper_sim").is_file() and candidate.is_file():
+            return candidate
+    return None
+
+
+DEFAULT_PARAMS_FILE = installed_params_file() or SOURCE_PARAMS_FILE
+"""The package's params file: from its share directory in a colcon install, else the source tree."""
+
+
+def load_config(
+    params_file: str | Path | None = None, assignments: Iterable[str] = (), values: Mapping[str, Any] | None = None
+) -> RunConfig:
+    """Defaults, then ``params_file`` (ROS 2 params-file format), ``values`` (dotted names), then
+    ``name=value`` assignments (``--set``); validated once, every error naming its key."""
+    values = dict(values or {})
     if params_file is not None:
-        values.update(read_params_file(params_file))
+        values = read_params_file(params_file) | values
     for text in assignments:
         name, value = parse_assignment(text)
         values[name] = value

@@ -47,7 +47,7 @@ class RobotInterface(ABC):
 
 
 class SimulatedRobot(RobotInterface):
-    """The core plant (:class:`hopper_sim.plant.HopperPlant`): ``write`` holds the force over one period."""
+    """The core plant (:class:`hopper_sim.physics.plant.HopperPlant`): ``write`` holds the force over one period."""
 
     simulated_time = True
 

@@ -1,23 +1,23 @@
 """ros2 launch hopper_sim hopper.launch.py [mode:=lockstep|realtime] [params_file:=...] [namespace:=hopper]
 
-The three nodes of the suite with the package's config/hopper.yaml (the paper's defaults). For real
-ROS 2 installs (colcon workspace); in the venv, ``hopper launch`` does the same.
+The control loop of the suite (the nodes of :data:`hopper_sim.system.node_table.CONTROL_LOOP`) with the
+package's config/hopper.yaml (the paper's defaults). For ROS 2 installs (colcon workspace); in the
+venv, ``hopper launch`` does the same. When the plant exits (a lockstep run is complete, or it failed)
+the whole launch shuts down, as ``hopper launch`` does. Controller and reference follow the plant's
+``/clock`` by themselves (no ``use_sim_time`` needed).
 """
 
 from pathlib import Path
 
 from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument
+from launch.actions import DeclareLaunchArgument, EmitEvent, RegisterEventHandler
+from launch.event_handlers import OnProcessExit
+from launch.events import Shutdown
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
-NODES = (
-    ("hopper_sim", "plant", False),
-    ("hopper_controller", "reference", True),
-    ("hopper_controller", "impedance_controller", True),
-)
-"""(package, executable, uses simulated time)."""
+from hopper_sim.system.node_table import CONTROL_LOOP, PLANT
 
 
 def generate_launch_description() -> LaunchDescription:
@@ -25,23 +25,23 @@ def generate_launch_description() -> LaunchDescription:
     mode = LaunchConfiguration("mode")
     params = LaunchConfiguration("params_file")
     namespace = LaunchConfiguration("namespace")
-    actions = [
+    actions: list = [
         DeclareLaunchArgument("mode", default_value="lockstep", description="node.mode: lockstep | realtime"),
         DeclareLaunchArgument("params_file", default_value=config, description="ROS 2 params file"),
         DeclareLaunchArgument("namespace", default_value="hopper", description="namespace of the topics"),
     ]
-    for package, executable, sim_time in NODES:
-        overrides = {"node.mode": mode}
-        if sim_time:
-            overrides["use_sim_time"] = True
-        actions.append(
-            Node(
-                package=package,
-                executable=executable,
-                namespace=namespace,
-                parameters=[params, overrides],
-                output="screen",
-                emulate_tty=True,
-            )
+    for spec in CONTROL_LOOP:
+        node = Node(
+            package=spec.package,
+            executable=spec.executable,
+            namespace=namespace,
+            parameters=[params, {"node.mode": mode}],
+            output="screen",
+            emulate_tty=True,
         )
+        actions.append(node)
+        if spec is PLANT:
+            reason = "the plant exited (lockstep run complete, or a failure): stopping the other nodes"
+            shutdown = EmitEvent(event=Shutdown(reason=reason))
+            actions.append(RegisterEventHandler(OnProcessExit(target_action=node, on_exit=[shutdown])))
     return LaunchDescription(actions)

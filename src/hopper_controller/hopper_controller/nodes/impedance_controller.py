@@ -23,11 +23,13 @@ from typing import get_type_hints
 from geometry_msgs.msg import PoseStamped, TwistStamped, WrenchStamped
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 from std_msgs.msg import Float64
 
 from hopper_msgs import contract as c
-from hopper_msgs.conversions import (
+from hopper_msgs.params import NodeParams, ParamGroup
+from hopper_msgs.ros import qos
+from hopper_msgs.ros.clock import follow_plant_clock
+from hopper_msgs.ros.conversions import (
     alpha_msg,
     reference_from_messages,
     stamp_ns,
@@ -35,9 +37,8 @@ from hopper_msgs.conversions import (
     to_stamp,
     wrench,
 )
-from hopper_msgs.node_runtime import run_node
-from hopper_msgs.params import NodeParams, ParamGroup
-from hopper_msgs.ros_params import declare_groups, read_groups, watch_groups
+from hopper_msgs.ros.params import declare_and_read, publish_parameters, watch_groups
+from hopper_msgs.ros.runtime import run_node
 from hopper_msgs.types import ControlOutput, RobotState, ToeReference
 
 from ..controller import ControllerConfig, HopperController
@@ -47,9 +48,14 @@ REFERENCE_TYPES = (PoseStamped, TwistStamped)
 
 
 def config_groups() -> dict[str, type[ParamGroup]]:
-    """``{ControllerConfig field: group class}``: every group the controller reads."""
+    """``{ControllerConfig field: group class}``: the groups of the control law."""
     hints = get_type_hints(ControllerConfig)
     return {f.name: hints[f.name] for f in dataclasses.fields(ControllerConfig)}
+
+
+GROUPS = (*config_groups().values(), NodeParams)
+"""The parameter groups the controller declares (all but ``timing`` and ``node`` may change at run time)."""
+RUNTIME = tuple(cls.PREFIX for cls in GROUPS if cls.PREFIX not in ("timing", "node"))
 
 
 class SampleBuffer:
@@ -73,29 +79,26 @@ class ControllerNode(Node):
     def __init__(self) -> None:
         super().__init__("impedance_controller", namespace=c.NAMESPACE)
         groups = config_groups()
-        classes = [*groups.values(), NodeParams]
-        runtime = [cls.PREFIX for name, cls in groups.items() if name != "timing"]
-        declare_groups(self, classes, runtime=runtime)
-        values = read_groups(self, classes)
+        values = declare_and_read(self, GROUPS, runtime=RUNTIME)
         self.field_of = {cls.PREFIX: name for name, cls in groups.items()}
         self.controller = HopperController(ControllerConfig(**{n: values[cls.PREFIX] for n, cls in groups.items()}))
-        watch_groups(self, [groups[n] for n in groups if n != "timing"], self._on_params)
+        self._publish_params = publish_parameters(self, c.CONTROLLER_PARAMETERS, values)
+        watch_groups(self, [cls for cls in GROUPS if cls.PREFIX in RUNTIME], self._on_params)
         self.lockstep = values["node"].mode == "lockstep"
         self.max_ref_skew = values["node"].command_timeout
-        if self.lockstep:
-            self.set_parameters([Parameter("use_sim_time", value=True)])
-        self._cmd_pub = self.create_publisher(WrenchStamped, c.MOTOR_COMMAND, c.COMMAND_QOS)
-        self._alpha_pub = self.create_publisher(Float64, c.ALPHA, c.COMMAND_QOS)
+        follow_plant_clock(self, always=self.lockstep)
+        self._cmd_pub = self.create_publisher(WrenchStamped, c.MOTOR_COMMAND, qos.COMMAND)
+        self._alpha_pub = self.create_publisher(Float64, c.ALPHA, qos.COMMAND)
         self.states, self.refs = SampleBuffer(5), SampleBuffer(2)
         self.last: ControlOutput | None = None
         self.last_ns = -1
         self.latest_state: RobotState | None = None
         self.latest_ref: ToeReference | None = None
-        qos = c.SENSOR_QOS if self.lockstep else c.LATEST_QOS  # realtime: newest inputs only
+        reader = qos.SENSOR if self.lockstep else qos.LATEST  # realtime: newest inputs only
         for slot, (topic, kind) in enumerate(zip(c.STATE_TOPICS, STATE_TYPES, strict=True)):
-            self.create_subscription(kind, topic, lambda m, s=slot: self._on_state(s, m), qos)
+            self.create_subscription(kind, topic, lambda m, s=slot: self._on_state(s, m), reader)
         for slot, (topic, kind) in enumerate(zip(c.REFERENCE_TOPICS, REFERENCE_TYPES, strict=True)):
-            self.create_subscription(kind, topic, lambda m, s=slot: self._on_ref(s, m), qos)
+            self.create_subscription(kind, topic, lambda m, s=slot: self._on_ref(s, m), reader)
         if not self.lockstep:
             period = values["timing"].period
             self.create_timer(period, self._tick, clock=Clock(clock_type=ClockType.STEADY_TIME))
@@ -103,6 +106,7 @@ class ControllerNode(Node):
 
     def _on_params(self, changed: dict[str, ParamGroup]) -> None:
         self.controller.update(**{self.field_of[p]: g for p, g in changed.items()})
+        self._publish_params(changed)
         self.get_logger().info("parameters changed: " + ", ".join(sorted(changed)))
 
     def _on_state(self, slot: int, msg) -> None:

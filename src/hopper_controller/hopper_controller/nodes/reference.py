@@ -3,7 +3,8 @@
 * ``lockstep``: publishes the reference of t_k for every /clock t_k (the plant publishes /clock
   before the state of sample k), stamped t_k, so the controller finds state k and reference k.
 * ``realtime``: a wall-clock timer at the control rate publishes the reference of the node clock's
-  time (simulated time from /clock when ``use_sim_time`` is set, as ``hopper launch`` does).
+  time: the plant's simulated time once its ``/clock`` arrives (:func:`follow_plant_clock`), else the
+  system clock (a hardware robot).
 
 ``reference.amplitude`` may change at run time.
 """
@@ -15,35 +16,37 @@ import sys
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock as ClockMsg
 
 from hopper_msgs import contract as c
-from hopper_msgs.conversions import from_stamp, reference_messages
-from hopper_msgs.node_runtime import run_node
 from hopper_msgs.params import NodeParams, ParamGroup, ScenarioParams, TimingParams
-from hopper_msgs.ros_params import declare_groups, read_groups, watch_groups
+from hopper_msgs.ros import qos
+from hopper_msgs.ros.clock import follow_plant_clock
+from hopper_msgs.ros.conversions import from_stamp, reference_messages
+from hopper_msgs.ros.params import declare_and_read, publish_parameters, watch_groups
+from hopper_msgs.ros.runtime import run_node
 
 from ..params import ReferenceParams
 from ..reference import toe_reference
 
 GROUPS = (TimingParams, ScenarioParams, ReferenceParams, NodeParams)
+"""The parameter groups the reference declares (``reference`` may change at run time)."""
 
 
 class ReferenceNode(Node):
     def __init__(self) -> None:
         super().__init__("reference", namespace=c.NAMESPACE)
-        declare_groups(self, GROUPS, runtime=[ReferenceParams.PREFIX])
-        values = read_groups(self, GROUPS)
+        values = declare_and_read(self, GROUPS, runtime=[ReferenceParams.PREFIX])
         self.scenario: ScenarioParams = values["scenario"]
         self.reference: ReferenceParams = values["reference"]
+        self._publish_params = publish_parameters(self, c.REFERENCE_PARAMETERS, values)
         watch_groups(self, [ReferenceParams], self._on_params)
-        self._pose_pub = self.create_publisher(PoseStamped, c.REFERENCE_POSE, c.SENSOR_QOS)
-        self._twist_pub = self.create_publisher(TwistStamped, c.REFERENCE_TWIST, c.SENSOR_QOS)
+        self._pose_pub = self.create_publisher(PoseStamped, c.REFERENCE_POSE, qos.SENSOR)
+        self._twist_pub = self.create_publisher(TwistStamped, c.REFERENCE_TWIST, qos.SENSOR)
         mode = values["node"].mode
+        follow_plant_clock(self, always=mode == "lockstep")
         if mode == "lockstep":
-            self.set_parameters([Parameter("use_sim_time", value=True)])
-            self.create_subscription(ClockMsg, c.CLOCK, self._on_clock, c.CLOCK_QOS)
+            self.create_subscription(ClockMsg, c.CLOCK, self._on_clock, qos.CLOCK)
         else:
             wall = Clock(clock_type=ClockType.STEADY_TIME)
             self.create_timer(values["timing"].period, self._tick, clock=wall)
@@ -51,6 +54,7 @@ class ReferenceNode(Node):
 
     def _on_params(self, changed: dict[str, ParamGroup]) -> None:
         self.reference = changed[ReferenceParams.PREFIX]  # type: ignore[assignment]
+        self._publish_params(changed)
         self.get_logger().info(f"reference changed: amplitude {self.reference.amplitude:g} m")
 
     def publish_at(self, t: float) -> None:

@@ -6,8 +6,8 @@ from builtin_interfaces.msg import Time
 from geometry_msgs.msg import PoseStamped, TwistStamped, WrenchStamped
 from std_msgs.msg import Float64, Header
 
-from .contract import FRAME_ID
-from .types import RobotState, ToeReference
+from ..contract import FRAME_ID
+from ..types import RobotState, ToeReference
 
 
 def to_stamp(t: float) -> Time:

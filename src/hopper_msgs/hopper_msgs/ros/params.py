@@ -11,6 +11,7 @@ checks included) and refused with that reason, the old value kept.
 from __future__ import annotations
 
 import dataclasses
+import json
 import sys
 from collections.abc import Callable, Iterable, Mapping
 from typing import Any
@@ -18,10 +19,17 @@ from typing import Any
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from std_msgs.msg import String
 
-from .params import ParamError, ParamGroup, ParamSpec, coerce, iter_specs
+from ..params import ParamError, ParamGroup, ParamSpec, coerce, iter_specs
+from . import qos
+from .overrides import start_overrides
 
 INT64_MIN, INT64_MAX = -(2**63), 2**63 - 1
+
+
+def _kind(field: dataclasses.Field) -> str:
+    return field.type if isinstance(field.type, str) else field.type.__name__
 
 
 def descriptor(name: str, field: dataclasses.Field, spec: ParamSpec, writable: bool) -> ParameterDescriptor:
@@ -30,7 +38,7 @@ def descriptor(name: str, field: dataclasses.Field, spec: ParamSpec, writable: b
     if spec.choices:
         text += f" [one of: {', '.join(spec.choices)}]"
     desc = ParameterDescriptor(name=name, description=text, read_only=not writable)
-    kind = field.type if isinstance(field.type, str) else field.type.__name__
+    kind = _kind(field)
     if spec.min is None and spec.max is None:
         return desc
     if kind == "float":
@@ -53,15 +61,39 @@ def declare_groups(node: Node, groups: Iterable[type[ParamGroup]], runtime: Iter
     ints given for float fields are widened, as the offline loader does.
     """
     runtime = set(runtime)
-    overrides: Mapping[str, Parameter] = getattr(node, "_parameter_overrides", {})
+    overrides = start_overrides(node)
     for cls in groups:
         defaults = cls()
         for name, field, spec in iter_specs(cls):
             value = getattr(defaults, field.name)
             if name in overrides:
-                value = coerce(cls, field, overrides[name].value)
+                value = coerce(cls, field, overrides[name])
             writable = spec.dynamic and cls.PREFIX in runtime
             node.declare_parameter(name, value, descriptor(name, field, spec, writable), ignore_override=True)
+
+
+def declare_and_read(
+    node: Node, groups: Iterable[type[ParamGroup]], runtime: Iterable[str] = ()
+) -> dict[str, ParamGroup]:
+    """What every node does with its ``GROUPS``: declare them (:func:`declare_groups`) and read them back."""
+    groups = list(groups)
+    declare_groups(node, groups, runtime)
+    return read_groups(node, groups)
+
+
+def publish_parameters(node: Node, topic: str, groups: Mapping[str, ParamGroup]) -> Callable[..., None]:
+    """Publish ``groups`` as JSON on the latched ``topic`` (one of ``contract.PARAMETER_TOPICS``) now;
+    returns a function that publishes the changed groups again (for :func:`watch_groups`)."""
+    current = {k: v for group in groups.values() for k, v in group.as_dict().items()}
+    pub = node.create_publisher(String, topic, qos.LATCHED)
+
+    def publish(changed: Mapping[str, ParamGroup] | None = None) -> None:
+        for group in (changed or {}).values():
+            current.update(group.as_dict())
+        pub.publish(String(data=json.dumps(current, sort_keys=True)))
+
+    publish()
+    return publish
 
 
 def read_group(node: Node, cls: type[ParamGroup], changes: Mapping[str, Any] | None = None) -> ParamGroup:
@@ -88,6 +120,7 @@ def watch_groups(node: Node, groups: Iterable[type[ParamGroup]], on_change: Grou
     kept) if any rebuilt group fails its checks; after a successful set, ``on_change`` gets the
     changed groups (``{prefix: new group}``).
     """
+    groups = list(groups)
     by_prefix = {cls.PREFIX: cls for cls in groups}
 
     def touched(params: list[Parameter]) -> dict[str, dict[str, Any]]:
@@ -111,5 +144,18 @@ def watch_groups(node: Node, groups: Iterable[type[ParamGroup]], on_change: Grou
         if changed:
             on_change(changed)
 
+    floats = {name for cls in groups for name, field, _ in iter_specs(cls) if _kind(field) == "float"}
+
+    def widen(params: list[Parameter]) -> list[Parameter]:
+        """``ros2 param set <node> alpha.f_lim 50``: an integer for a float parameter is taken as 50.0
+        (as at start-up and offline), instead of rclpy's 'Wrong parameter type'."""
+        return [
+            Parameter(p.name, Parameter.Type.DOUBLE, float(p.value))
+            if p.name in floats and p.type_ == Parameter.Type.INTEGER
+            else p
+            for p in params
+        ]
+
+    node.add_pre_set_parameters_callback(widen)
     node.add_on_set_parameters_callback(validate)
     node.add_post_set_parameters_callback(apply)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from ruamel.yaml import YAML
+import yaml
 
 from .reader import custom_data, open_reader
 from .writer import PARAMS_KEY
@@ -29,7 +29,7 @@ def bag_info(path: str | Path) -> str:
     path = Path(path)
     reader = open_reader(path)
     try:
-        meta = YAML(typ="safe").load((path / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+        meta = yaml.safe_load((path / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
         size = sum(p.stat().st_size for p in path.iterdir() if p.is_file())
         topics = sorted(reader.topics.items())
         dur = meta["duration"]["nanoseconds"]

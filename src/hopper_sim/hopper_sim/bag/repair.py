@@ -14,16 +14,14 @@ import struct
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import yaml
 from rosbags.rosbag2 import Writer
-from rosbags.rosbag2.storage_mcap import get_qos
 
+from . import rosbags_compat
+from .errors import BagError
 from .writer import PLUGINS, VERSION
 
 MCAP_MAGIC = b"\x89MCAP0\r\n"
-
-
-class BagError(Exception):
-    """A path that is not a (readable) bag; the message is one line for the user."""
 
 
 @dataclass
@@ -142,13 +140,11 @@ def recover_sqlite3(path: Path) -> Recovered:
 
 
 def _custom_data(bag: Path) -> dict[str, str]:
-    from ruamel.yaml import YAML
-
     meta = bag / "metadata.yaml"
     if not meta.exists():
         return {}
     try:
-        doc = YAML(typ="safe").load(meta.read_text())
+        doc = yaml.safe_load(meta.read_text())
         return dict(doc["rosbag2_bagfile_information"].get("custom_data") or {})
     except Exception:
         return {}
@@ -164,11 +160,9 @@ def storage_file(bag: Path) -> tuple[Path, str]:
 
 
 def _qos_text(t: RecoveredTopic, storage: str) -> list:
-    from rosbags.rosbag2.metadata import parse_qos
-
     if storage == "mcap":
-        return get_qos(t.qos_yaml)
-    return parse_qos(t.qos_yaml.decode())
+        return rosbags_compat.offered_qos_from_mcap(t.qos_yaml)
+    return rosbags_compat.offered_qos_from_text(t.qos_yaml.decode())
 
 
 def repair(bag: str | Path) -> tuple[int, int]:
@@ -212,4 +206,3 @@ def _rewrite(out: Path, rec: Recovered, custom: dict[str, str]) -> None:
     writer.close()
 
 
-__all__ = ["BagError", "repair"]

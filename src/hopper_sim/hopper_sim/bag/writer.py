@@ -10,12 +10,16 @@ index and ``metadata.yaml``). A provisional ``metadata.yaml`` (no messages, but 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
 from pathlib import Path
 
+import yaml
 from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
+
+from hopper_msgs.contract import QosSpec
+
+from . import rosbags_compat
 
 PARAMS_KEY = "hopper.params"
 """custom_data key: JSON of the run's ``RunConfig.as_dict()``."""
@@ -25,28 +29,23 @@ VERSION = 9
 PLUGINS = {"mcap": StoragePlugin.MCAP, "sqlite3": StoragePlugin.SQLITE3}
 
 
-@dataclass(frozen=True)
-class QosSpec:
-    """The offered QoS of a topic, as rosbag2 stores it in ``offered_qos_profiles``."""
+DEFAULT_QOS = QosSpec(10)
 
-    reliability: str = "reliable"
-    durability: str = "volatile"
-    history: str = "keep_last"
-    depth: int = 10
 
-    def to_rosbags(self) -> Qos:
-        zero = QosTime(sec=0, nsec=0)
-        return Qos(
-            history=QosHistory[self.history.upper()],
-            depth=self.depth,
-            reliability=QosReliability[self.reliability.upper()],
-            durability=QosDurability[self.durability.upper()],
-            deadline=zero,
-            lifespan=zero,
-            liveliness=QosLiveliness.AUTOMATIC,
-            liveliness_lease_duration=zero,
-            avoid_ros_namespace_conventions=False,
-        )
+def offered_qos(spec: QosSpec) -> Qos:
+    """The rosbag2 ``offered_qos_profiles`` entry of a contract QoS."""
+    zero = QosTime(sec=0, nsec=0)
+    return Qos(
+        history=QosHistory[spec.history.upper()],
+        depth=spec.depth,
+        reliability=QosReliability[spec.reliability.upper()],
+        durability=QosDurability[spec.durability.upper()],
+        deadline=zero,
+        lifespan=zero,
+        liveliness=QosLiveliness.AUTOMATIC,
+        liveliness_lease_duration=zero,
+        avoid_ros_namespace_conventions=False,
+    )
 
 
 class BagWriter:
@@ -65,7 +64,7 @@ class BagWriter:
         self.last_flush = time.monotonic()
         write_provisional_metadata(self.path, storage, custom_data or {})
 
-    def add_topic(self, name: str, msgtype: str, qos: QosSpec = QosSpec(), rihs01: str | None = None) -> None:
+    def add_topic(self, name: str, msgtype: str, qos: QosSpec = DEFAULT_QOS, rihs01: str | None = None) -> None:
         """Register a topic (its message definition comes from :data:`TYPESTORE`)."""
         msgdef, _ = TYPESTORE.generate_msgdef(msgtype, ros_version=2)
         self._connections[name] = self._writer.add_connection(
@@ -73,7 +72,7 @@ class BagWriter:
             msgtype,
             msgdef=msgdef,
             rihs01=rihs01 or TYPESTORE.hash_rihs01(msgtype),
-            offered_qos_profiles=[qos.to_rosbags()],
+            offered_qos_profiles=[offered_qos(qos)],
         )
 
     def set_custom_data(self, key: str, value: str) -> None:
@@ -86,15 +85,7 @@ class BagWriter:
 
     def flush(self) -> None:
         """Make everything written so far crash-safe (closes the MCAP chunk / commits sqlite3)."""
-        storage = self._writer.storage
-        if storage is None:
-            return
-        if self.storage == "mcap":
-            if storage.chunk.bio.tell():  # type: ignore[attr-defined]
-                storage.close_chunk()  # type: ignore[attr-defined]
-            storage.bio.flush()  # type: ignore[attr-defined]
-        else:
-            storage.conn.commit()  # type: ignore[attr-defined]
+        rosbags_compat.flush(self._writer, self.storage)
         self.flushed = self.written
         self.last_flush = time.monotonic()
 
@@ -105,13 +96,12 @@ class BagWriter:
             self.flushed = self.written
 
     def counts(self) -> dict[str, int]:
-        return {name: self._writer.counts[c.id] for name, c in self._connections.items()}  # type: ignore[attr-defined]
+        written = rosbags_compat.message_counts(self._writer)
+        return {name: written.get(c.id, 0) for name, c in self._connections.items()}  # type: ignore[attr-defined]
 
 
 def write_provisional_metadata(path: Path, storage: str, custom_data: dict[str, str]) -> None:
     """A ``metadata.yaml`` naming the storage file and carrying ``custom_data``, before any message."""
-    from ruamel.yaml import YAML
-
     fname = f"{path.name}.{'mcap' if storage == 'mcap' else 'db3'}"
     doc = {
         "rosbag2_bagfile_information": {
@@ -129,7 +119,4 @@ def write_provisional_metadata(path: Path, storage: str, custom_data: dict[str, 
             "ros_distro": "rosbags",
         }
     }
-    yaml = YAML(typ="safe")
-    yaml.default_flow_style = False
-    with (path / "metadata.yaml").open("w") as fh:
-        yaml.dump(doc, fh)
+    (path / "metadata.yaml").write_text(yaml.safe_dump(doc, default_flow_style=False, sort_keys=False))

@@ -9,10 +9,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ..bag.reader import BagRun, read_run, run_config, run_log
-from ..bag.repair import BagError
+from ..analysis.bag_run import run_config, run_log
+from ..analysis.metrics import Metrics, format_table, run_metrics
+from ..bag.errors import BagError
+from ..bag.reader import BagRun, read_run
 from ..config import RunConfig
-from ..metrics import Metrics, format_table, run_metrics
 from . import UserError
 from .common import write_json
 
@@ -62,7 +63,7 @@ def run(args: argparse.Namespace) -> int:
     if args.metrics_json:
         write_json(args.metrics_json, doc)
     if args.figures:
-        from ..figures import hopper_figures
+        from ..report.figures import hopper_figures
 
         for path in hopper_figures(run_log(bag, cfg), cfg, Path(args.figures)):
             print(f"figure: {path}")
@@ -88,35 +89,7 @@ def compare_offline(bag: BagRun, cfg: RunConfig, figures: str | None) -> dict:
     print(format_table(off_metrics, "offline core, same parameters (hopper sim)"))
     print("largest |bag - offline| per signal: " + ", ".join(f"{n} {d:.3g}" for n, d in diffs.items()))
     if figures:
-        print(f"figure: {overlay_figure(bag, offline, cfg, Path(figures))}")
+        from ..report.figures import offline_overlay_figure
+
+        print(f"figure: {offline_overlay_figure(bag, offline, cfg, Path(figures))}")
     return {"max_abs_diff": diffs, "offline": off_metrics.to_json({})}
-
-
-def overlay_figure(bag: BagRun, offline, cfg: RunConfig, directory: Path) -> Path:
-    """Bag (DDS run) against the offline core: ground force, toe, body, alpha."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    s = bag.signals
-    fig, axes = plt.subplots(4, 1, figsize=(8, 9), sharex=True)
-    for ax, name, label in zip(
-        axes,
-        ("f_contact", "z_t", "z_b", "alpha"),
-        ("ground force (N)", "toe z_t (m)", "body z_b (m)", "alpha"),
-        strict=True,
-    ):
-        ax.plot(offline.t, getattr(offline, name), color="0.6", lw=2.5, label="offline core")
-        ax.plot(s["t"], s[name], color="tab:blue", lw=0.9, label="bag (DDS)")
-        ax.set_ylabel(label)
-        ax.grid(True, alpha=0.3)
-    axes[0].axhline(cfg.alpha.f_lim, color="k", ls="--", lw=0.8)
-    axes[0].legend(loc="upper right", fontsize=8)
-    axes[0].set_title(f"Recorded run vs offline core, mode {cfg.controller.mode}")
-    axes[-1].set_xlabel("time (s)")
-    directory.mkdir(parents=True, exist_ok=True)
-    path = directory / "compare_offline.png"
-    fig.savefig(path, dpi=110, bbox_inches="tight")
-    plt.close(fig)
-    return path

@@ -7,7 +7,7 @@ import tempfile
 from pathlib import Path
 
 from . import UserError
-from .common import add_param_args, config_from_args
+from .common import add_param_args, add_param_option, config_from_args
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -15,10 +15,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     verbs = p.add_subparsers(dest="bag_verb", required=True, metavar="ACTION")
 
     rec = verbs.add_parser("record", help="run the recorder node until Ctrl-C")
-    rec.add_argument("-o", "--output", help="bag directory to create (default: bags/hopper_<UTC timestamp>)")
-    rec.add_argument("-s", "--storage", choices=("mcap", "sqlite3"), help="bag.storage (default mcap)")
+    add_param_option(rec, "--output", "bag.output", help="bag directory to create (default: bags/hopper_<UTC>)")
+    add_param_option(rec, "--storage", "bag.storage")
     rec.add_argument("--topics", nargs="+", metavar="T", help="contract topics (e.g. toe/force); default all")
-    rec.add_argument("--regex", help="record only resolved names matching this regex")
+    add_param_option(rec, "--regex", "bag.topics_regex", help="record only resolved names matching this regex")
     add_param_args(rec)
     rec.add_argument("--ros-args", nargs=argparse.REMAINDER, default=[], help="passed to the node (remaps, -p)")
     rec.set_defaults(func=_record)
@@ -41,7 +41,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def _bag_errors(fn):
     def wrapped(args: argparse.Namespace) -> int:
-        from ..bag.repair import BagError
+        from ..bag.errors import BagError
 
         try:
             return fn(args)
@@ -52,24 +52,15 @@ def _bag_errors(fn):
 
 
 def _record(args: argparse.Namespace) -> int:
-    from ..cli.launch import resolved_params
     from ..nodes import recorder
+    from ..system.node_table import ros_args, write_params_file
 
-    extra = []
-    if args.output:
-        if Path(args.output).exists():
-            raise UserError(f"{args.output} exists already (a bag is never overwritten)")
-        extra.append(f"bag.output={args.output}")
-    if args.storage:
-        extra.append(f"bag.storage={args.storage}")
-    if args.topics:
-        extra.append(f"bag.topics={','.join(args.topics)}")
-    if args.regex:
-        extra.append(f"bag.topics_regex={args.regex}")
-    cfg = config_from_args(args, extra)
+    if args.output and Path(args.output).exists():
+        raise UserError(f"{args.output} exists already (a bag is never overwritten)")
+    cfg = config_from_args(args, {"bag.topics": ",".join(args.topics)} if args.topics else {})
     with tempfile.TemporaryDirectory(prefix="hopper-bag-") as tmp:
-        params = resolved_params(cfg, Path(tmp) / "params.yaml")
-        ros = ["--ros-args", "--params-file", str(params), *_ros_tail(args.ros_args)]
+        params = write_params_file(cfg, Path(tmp) / "params.yaml")
+        ros = [*ros_args(params), *_ros_tail(args.ros_args)]
         return recorder.main(["recorder", *ros])
 
 

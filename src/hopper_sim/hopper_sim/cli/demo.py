@@ -20,10 +20,10 @@ from datetime import UTC, datetime
 from functools import partial
 from pathlib import Path
 
-from ..bag.session import Recording, SessionError, record_lockstep
+from ..analysis.metrics import format_table
 from ..config import RunConfig
-from ..launching import LaunchError, NodeSet, reserve_domains, ros_env
-from ..metrics import format_table
+from ..system.processes import LaunchError, NodeSet, reserve_domains, ros_env
+from ..system.session import Recording, SessionError, record_lockstep
 from . import UserError
 from .common import add_param_args, config_from_args, write_json
 
@@ -64,7 +64,7 @@ def run(args: argparse.Namespace) -> int:
     if missing:
         raise UserError(f"controller mode(s) {', '.join(missing)} not available in this version")
     base = config_from_args(
-        args, [f"sim.duration={args.duration}", "node.mode=lockstep", f"scenario.name={args.scenario}"]
+        args, {"sim.duration": args.duration, "node.mode": "lockstep", "scenario.name": args.scenario}
     )
     folder = Path(args.out) / datetime.now(UTC).strftime("%Y%m%dT%H%M%SZ")
     if folder.exists():
@@ -132,8 +132,8 @@ def _record_all(cfgs: dict[str, RunConfig], folders: dict[str, Path]) -> dict[st
 
 
 def _analyze(folder: Path, rec: Recording) -> dict:
-    from ..bag.reader import run_log
-    from ..figures import hopper_figures
+    from ..analysis.bag_run import run_log
+    from ..report.figures import hopper_figures
     from .analyze import bag_metrics, load
 
     run, cfg = load(str(rec.bag))

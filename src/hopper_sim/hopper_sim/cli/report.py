@@ -20,7 +20,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..report import generate_blocks, read_blocks, update_document, write_figures
+    from ..report import generate_blocks, read_blocks, report_figures, update_document
 
     doc = Path(args.doc)
     try:
@@ -41,6 +41,6 @@ def run(args: argparse.Namespace) -> int:
         raise UserError(f"{doc}: {exc}") from None
     print(f"hopper report: {len(blocks)} blocks written to {doc}")
     if not args.no_figures:
-        for path in write_figures(out=Path(args.figures)):
+        for path in report_figures(out=Path(args.figures)):
             print(f"figure: {path} ({path.stat().st_size // 1024} kB)")
     return 0

@@ -6,7 +6,7 @@ import argparse
 import importlib
 import sys
 
-from ..launching import LaunchError, executable_target
+from ..system.processes import LaunchError, executable_target
 from . import UserError
 
 

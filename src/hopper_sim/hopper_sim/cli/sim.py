@@ -5,22 +5,23 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ..ball import bounces, simulate_ball
+from ..analysis.metrics import format_table, run_metrics
 from ..closed_loop import simulate
 from ..config import RunConfig
-from ..metrics import format_table, run_metrics
-from .common import add_param_args, config_from_args, write_json
+from ..physics.ball import bounces, simulate_ball
+from .common import add_param_args, add_param_option, config_from_args, write_json
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("sim", help="run plant + controller + reference offline (one process)")
-    p.add_argument("--scenario", choices=("hop", "drop", "ball"), help="scenario.name (default: from the params)")
-    p.add_argument("--duration", type=float, help="simulated seconds (default: sim.duration)")
-    p.add_argument("--mode", choices=("paper", "alpha_fixed", "force_limit"), help="controller.mode")
-    p.add_argument(
-        "--alpha-fixed", type=float, metavar="ALPHA", help="hold alpha (mode alpha_fixed); 1: no force control"
+    add_param_option(p, "--scenario", "scenario.name", help="scenario.name: hop, drop or ball")
+    add_param_option(p, "--duration", "sim.duration", metavar="S", help="simulated seconds (sim.duration)")
+    add_param_option(p, "--mode", "controller.mode")
+    add_param_option(
+        p, "--alpha-fixed", "controller.alpha_fixed", metavar="ALPHA",
+        help="hold alpha (sets controller.mode alpha_fixed); 1: no force control",
     )
-    p.add_argument("--drop-height", type=float, metavar="M", help="scenario.drop_height")
+    add_param_option(p, "--drop-height", "scenario.drop_height", metavar="M")
     add_param_args(p)
     p.add_argument("--out", metavar="PATH", help="write the time series (.npz, or .csv)")
     p.add_argument("--metrics-json", metavar="PATH", help="write the metrics as JSON")
@@ -28,19 +29,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def _overrides(args: argparse.Namespace) -> list[str]:
-    extra = []
-    if args.scenario:
-        extra.append(f"scenario.name={args.scenario}")
-    if args.mode:
-        extra.append(f"controller.mode={args.mode}")
-    if args.alpha_fixed is not None:
-        extra += ["controller.mode=alpha_fixed", f"controller.alpha_fixed={args.alpha_fixed}"]
-    if args.drop_height is not None:
-        extra.append(f"scenario.drop_height={args.drop_height}")
-    if args.duration is not None:
-        extra.append(f"sim.duration={args.duration}")
-    return extra
+def _overrides(args: argparse.Namespace) -> dict[str, object]:
+    """``--alpha-fixed`` implies its mode."""
+    return {"controller.mode": "alpha_fixed"} if args.alpha_fixed is not None else {}
 
 
 def run(args: argparse.Namespace) -> int:
@@ -57,7 +48,7 @@ def run(args: argparse.Namespace) -> int:
     if args.metrics_json:
         write_json(args.metrics_json, metrics.to_json(cfg.as_dict()))
     if args.figures:
-        from ..figures import hopper_figures
+        from ..report.figures import hopper_figures
 
         for path in hopper_figures(log, cfg, Path(args.figures)):
             print(f"figure: {path}")
@@ -97,7 +88,7 @@ def _run_ball(cfg: RunConfig, args: argparse.Namespace) -> int:
     if args.out:
         _save_series(run, args.out)
     if args.figures:
-        from ..figures import ball_figure
+        from ..report.figures import ball_figure
 
         print(f"figure: {ball_figure(run, Path(args.figures))}")
     return 0

@@ -22,7 +22,6 @@ import math
 import sys
 import time
 from collections import deque
-from typing import get_type_hints
 
 from geometry_msgs.msg import PoseStamped, TwistStamped, WrenchStamped
 from rclpy.clock import Clock, ClockType
@@ -30,19 +29,22 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import UInt64
 
+from hopper_controller.params import ReferenceParams
 from hopper_msgs import contract as c
-from hopper_msgs.conversions import from_stamp, stamp_ns, state_messages, to_stamp, wrench
-from hopper_msgs.node_runtime import NodeFinished, run_node
-from hopper_msgs.params import NodeParams
-from hopper_msgs.ros_params import declare_groups, read_groups
+from hopper_msgs.params import NodeParams, ScenarioParams, TimingParams
+from hopper_msgs.ros import qos
+from hopper_msgs.ros.conversions import from_stamp, stamp_ns, state_messages, to_stamp, wrench
+from hopper_msgs.ros.params import declare_and_read, publish_parameters
+from hopper_msgs.ros.runtime import NodeFinished, run_node
 
 from ..config import RunConfig
 from ..interface import RobotInterface, backend_class
+from ..physics.params import RobotParams, SimParams
 from .command_gate import CommandGate
 from .loop_stats import LoopStats
 
-PLANT_GROUPS = ("timing", "scenario", "sim", "robot", "reference", "node")
-"""RunConfig groups the plant reads (the reference sets the hop scenario's initial state)."""
+GROUPS = (TimingParams, ScenarioParams, SimParams, RobotParams, ReferenceParams, NodeParams)
+"""The parameter groups the plant declares (the reference sets the hop scenario's initial state)."""
 LINGER_S = 0.5
 """Lockstep: wall seconds the finished plant keeps spinning so the last messages are delivered."""
 WARN_THROTTLE_S = 1.0
@@ -50,35 +52,33 @@ WARN_THROTTLE_S = 1.0
 
 def plant_config(node: Node) -> RunConfig:
     """Declare the plant's parameters and read them into a RunConfig (other groups at defaults)."""
-    hints = get_type_hints(RunConfig)
-    classes = [hints[name] for name in PLANT_GROUPS]
-    declare_groups(node, classes)
-    return RunConfig(**read_groups(node, classes))
+    return RunConfig(**declare_and_read(node, GROUPS))
 
 
 class PlantNode(Node):
     def __init__(self) -> None:
         super().__init__("plant", namespace=c.NAMESPACE)
         self.cfg = plant_config(self)
+        publish_parameters(self, c.PLANT_PARAMETERS, {g.PREFIX: getattr(self.cfg, g.PREFIX) for g in GROUPS})
         node: NodeParams = self.cfg.node
         self.robot: RobotInterface = backend_class(node.backend).from_config(self.cfg)
         self.period = self.cfg.timing.period
         self.gate = CommandGate(node.command_timeout)
         self.stats = LoopStats()
         self._state_pubs = [
-            self.create_publisher(PoseStamped, c.BODY_POSE, c.SENSOR_QOS),
-            self.create_publisher(TwistStamped, c.BODY_TWIST, c.SENSOR_QOS),
-            self.create_publisher(PoseStamped, c.TOE_POSE, c.SENSOR_QOS),
-            self.create_publisher(TwistStamped, c.TOE_TWIST, c.SENSOR_QOS),
-            self.create_publisher(WrenchStamped, c.TOE_FORCE, c.SENSOR_QOS),
+            self.create_publisher(PoseStamped, c.BODY_POSE, qos.SENSOR),
+            self.create_publisher(TwistStamped, c.BODY_TWIST, qos.SENSOR),
+            self.create_publisher(PoseStamped, c.TOE_POSE, qos.SENSOR),
+            self.create_publisher(TwistStamped, c.TOE_TWIST, qos.SENSOR),
+            self.create_publisher(WrenchStamped, c.TOE_FORCE, qos.SENSOR),
         ]
-        self._clock_pub = self.create_publisher(ClockMsg, c.CLOCK, c.CLOCK_QOS) if self.robot.simulated_time else None
-        self._applied_pub = self.create_publisher(WrenchStamped, c.APPLIED_FORCE, c.SENSOR_QOS)
-        self._refused_pub = self.create_publisher(UInt64, c.REFUSED_COMMANDS, c.LATCHED_QOS)
+        self._clock_pub = self.create_publisher(ClockMsg, c.CLOCK, qos.CLOCK) if self.robot.simulated_time else None
+        self._applied_pub = self.create_publisher(WrenchStamped, c.APPLIED_FORCE, qos.SENSOR)
+        self._refused_pub = self.create_publisher(UInt64, c.REFUSED_COMMANDS, qos.LATCHED)
         self._refused_pub.publish(UInt64(data=0))
         self.lockstep = node.mode == "lockstep"
-        qos = c.COMMAND_QOS if self.lockstep else c.LATEST_QOS  # realtime: the newest command only
-        self.create_subscription(WrenchStamped, c.MOTOR_COMMAND, self._on_command, qos)
+        reader = qos.COMMAND if self.lockstep else qos.LATEST  # realtime: the newest command only
+        self.create_subscription(WrenchStamped, c.MOTOR_COMMAND, self._on_command, reader)
         wall = Clock(clock_type=ClockType.STEADY_TIME)
         self.state = self.robot.read()
         if self.lockstep:

@@ -28,12 +28,13 @@ from rclpy.utilities import remove_ros_args
 from rosgraph_msgs.msg import Clock as ClockMsg
 
 from hopper_msgs import contract as c
-from hopper_msgs.conversions import to_stamp
+from hopper_msgs.ros import qos
+from hopper_msgs.ros.conversions import to_stamp
 
+from ..bag.errors import BagError
 from ..bag.playback import header_stamp_ns, samples, schedule
 from ..bag.reader import iter_messages, resolve, topic_types
-from ..bag.repair import BagError
-from .recorder import message_class
+from .message_types import message_class
 
 RESEND_S = 0.5
 ANSWER_TIMEOUT_S = 10.0
@@ -60,7 +61,7 @@ def add_play_args(p: argparse.ArgumentParser) -> None:
 
 def _qos(profiles: list) -> QoSProfile:
     if not profiles:
-        return c.SENSOR_QOS
+        return qos.SENSOR
     q = profiles[0]
     return QoSProfile(
         history=HistoryPolicy.KEEP_LAST,
@@ -91,7 +92,7 @@ class PlayerNode(Node):
         types = topic_types(args.bag)
         self.topics = chosen_topics(list(types), args.topics)
         self.pubs = {t: self.create_publisher(message_class(types[t][0]), t, _qos(types[t][1])) for t in self.topics}
-        self.clock_pub = self.create_publisher(ClockMsg, c.CLOCK, c.CLOCK_QOS) if args.clock else None
+        self.clock_pub = self.create_publisher(ClockMsg, c.CLOCK, qos.CLOCK) if args.clock else None
         self.answered: set[int] = set()
         self.reply_sub = None
         if args.lockstep:
@@ -102,7 +103,7 @@ class PlayerNode(Node):
                 raise BagError(f"--lockstep {args.lockstep}: unknown topic type (not in the bag nor the contract)")
             self.reply_type = msgtype
             self.reply_sub = self.create_subscription(
-                message_class(msgtype), name, self._on_reply, c.COMMAND_QOS, raw=True
+                message_class(msgtype), name, self._on_reply, qos.COMMAND, raw=True
             )
         self.published = 0
 

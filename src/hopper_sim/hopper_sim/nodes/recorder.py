@@ -14,7 +14,7 @@
 
 from __future__ import annotations
 
-import importlib
+import dataclasses
 import json
 import re
 import signal
@@ -22,26 +22,33 @@ import sys
 import time
 from datetime import UTC, datetime
 from pathlib import Path
-from typing import get_type_hints
 
 import rclpy
 from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import ParameterException
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.parameter import Parameter
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile
+from rclpy.qos import QoSProfile
+from rclpy.serialization import deserialize_message
 from rclpy.signals import SignalHandlerOptions
+from std_msgs.msg import String
 
 from hopper_msgs import contract as c
-from hopper_msgs.node_runtime import EXIT_BAD_PARAMS, EXIT_FAILED, EXIT_OK
 from hopper_msgs.params import ParamError
-from hopper_msgs.ros_params import declare_groups, read_groups
+from hopper_msgs.ros import qos
+from hopper_msgs.ros.clock import follow_plant_clock
+from hopper_msgs.ros.params import declare_and_read
+from hopper_msgs.ros.runtime import EXIT_BAD_PARAMS, EXIT_FAILED, EXIT_OK
 
 from ..bag.params import BagParams
-from ..bag.writer import PARAMS_KEY, BagWriter, QosSpec
+from ..bag.writer import PARAMS_KEY, BagWriter
+from ..config import GROUPS as RUN_GROUPS
 from ..config import RunConfig
+from ..system.protocol import RECORDER_CLOSED, RECORDER_MATCHED, RECORDER_PROGRESS
+from .message_types import message_class
 
+GROUPS = tuple(RUN_GROUPS.values())
+"""The recorder declares every group of the run (the same params file sets them; they go into the bag)."""
 MIN_DEPTH = 1000
 """Subscription queue depth: one second of a 1 kHz topic."""
 DRAIN_QUIET_S = 0.3
@@ -50,15 +57,6 @@ DRAIN_MAX_S = 3.0
 COUNTS_KEY = "hopper.recorder"
 MATCH_CHECK_S = 0.1
 PROGRESS_S = 1.0
-MATCHED_PREFIX = "publishers matched on:"
-"""Log line (then the comma-separated relative topic names) a launcher can wait for."""
-PROGRESS_PREFIX = "recording: bag time"
-
-
-def message_class(type_name: str) -> type:
-    """``geometry_msgs/msg/PoseStamped`` -> the rclpy message class."""
-    pkg, sub, name = type_name.split("/")
-    return getattr(importlib.import_module(f"{pkg}.{sub}"), name)
 
 
 def selected_topics(p: BagParams, resolve) -> list[c.Topic]:
@@ -77,10 +75,6 @@ def selected_topics(p: BagParams, resolve) -> list[c.Topic]:
     return chosen
 
 
-def qos_spec(q: QoSProfile) -> QosSpec:
-    return QosSpec(q.reliability.name.lower(), q.durability.name.lower(), q.history.name.lower(), q.depth)
-
-
 def default_output() -> Path:
     return Path("bags") / datetime.now(UTC).strftime("hopper_%Y%m%d_%H%M%S")
 
@@ -88,12 +82,8 @@ def default_output() -> Path:
 class RecorderNode(Node):
     def __init__(self) -> None:
         super().__init__("recorder", namespace=c.NAMESPACE)
-        hints = get_type_hints(RunConfig)
-        groups = [hints[name] for name in RunConfig.__dataclass_fields__]
-        declare_groups(self, groups)
-        self.cfg = RunConfig(**read_groups(self, groups))
-        if self.cfg.node.mode == "lockstep" and self.cfg.node.backend == "sim":
-            self.set_parameters([Parameter("use_sim_time", value=True)])  # receive stamps in simulated time
+        self.cfg = RunConfig(**declare_and_read(self, GROUPS))
+        follow_plant_clock(self, always=self.cfg.node.mode == "lockstep")  # receive stamps in the plant's time
         p: BagParams = self.cfg.bag
         topics = selected_topics(p, self.resolve_topic_name)
         out = Path(p.output) if p.output else default_output()
@@ -102,16 +92,18 @@ class RecorderNode(Node):
         out.parent.mkdir(parents=True, exist_ok=True)
         self.writer = BagWriter(out, p.storage, {PARAMS_KEY: json.dumps(self.cfg.as_dict())})
         self.received: dict[str, int] = {}
+        self.node_params: dict[str, dict] = {}
+        """The first parameters message of each control-loop node (what it started with)."""
         self.last_message = time.monotonic()
         self.last_stamp = 0
         self._reported = 0
         self.subs = {}
         for t in topics:
             name = self.resolve_topic_name(t.name)
-            self.writer.add_topic(name, t.type, qos_spec(t.qos))
+            self.writer.add_topic(name, t.type, t.qos)
             self.received[name] = 0
             self.subs[t.name] = self.create_subscription(
-                message_class(t.type), name, self._callback(name), self._qos(t.qos), raw=True
+                message_class(t.type), name, self._callback(name, t.name), self._qos(t.qos), raw=True
             )
         self.writer.flush()  # topics and definitions on disk before the first message
         wall = Clock(clock_type=ClockType.STEADY_TIME)
@@ -126,25 +118,25 @@ class RecorderNode(Node):
         now = {name for name, sub in self.subs.items() if sub.get_publisher_count() > 0}
         if now != self.matched:
             self.matched = now
-            self.get_logger().info(f"{MATCHED_PREFIX} {','.join(sorted(now))}")
+            self.get_logger().info(f"{RECORDER_MATCHED} {','.join(sorted(now))}")
 
     def _progress(self) -> None:
         n = sum(self.received.values())
         if n and n != self._reported:
             self._reported = n
-            self.get_logger().info(f"{PROGRESS_PREFIX} {self.last_stamp * 1e-9:.3f} s, {n} messages")
+            self.get_logger().info(f"{RECORDER_PROGRESS} {self.last_stamp * 1e-9:.3f} s, {n} messages")
 
     @staticmethod
-    def _qos(q: QoSProfile) -> QoSProfile:
-        durability = DurabilityPolicy.TRANSIENT_LOCAL if q.durability == DurabilityPolicy.TRANSIENT_LOCAL else (
-            DurabilityPolicy.VOLATILE)
-        return QoSProfile(
-            history=HistoryPolicy.KEEP_LAST, depth=max(q.depth, MIN_DEPTH), reliability=q.reliability,
-            durability=durability,
-        )
+    def _qos(spec: c.QosSpec) -> QoSProfile:
+        """The publisher's profile with a deep reader queue (:data:`MIN_DEPTH`)."""
+        return qos.profile(dataclasses.replace(spec, depth=max(spec.depth, MIN_DEPTH)))
 
-    def _callback(self, name: str):
+    def _callback(self, name: str, relative: str):
+        parameters = relative in c.PARAMETER_TOPICS
+
         def on_message(data: bytes) -> None:
+            if parameters and relative not in self.node_params:
+                self.node_params[relative] = json.loads(deserialize_message(data, String).data)
             self.received[name] += 1
             self.last_message = time.monotonic()
             self.last_stamp = self.get_clock().now().nanoseconds
@@ -152,15 +144,29 @@ class RecorderNode(Node):
 
         return on_message
 
+    def run_parameters(self) -> dict:
+        """The run's parameters: the recorder's own, overridden by what the plant, controller and
+        reference published they run with (``contract.PARAMETER_TOPICS``, in that precedence)."""
+        params = self.cfg.as_dict()
+        for topic in c.PARAMETER_TOPICS:
+            params.update({k: v for k, v in self.node_params.get(topic, {}).items() if k in params})
+        missing = [t for t in c.PARAMETER_TOPICS if t not in self.node_params]
+        if missing:
+            self.get_logger().warning(
+                f"no parameters received from {', '.join(missing)}: the bag stores the recorder's values for them"
+            )
+        return params
+
     def close(self) -> int:
         """Close the bag; log and return the exit code (1 if something received was not written)."""
         counts = self.writer.counts()
         received, written = sum(self.received.values()), sum(counts.values())
         self.writer.set_custom_data(COUNTS_KEY, json.dumps({"received": received, "written": written}))
+        self.writer.set_custom_data(PARAMS_KEY, json.dumps(self.run_parameters()))
         self.writer.close()
         lost = {k: v - counts.get(k, 0) for k, v in self.received.items() if v != counts.get(k, 0)}
         log = self.get_logger()
-        log.info(f"bag closed: {self.writer.path}: received {received}, written {written} messages")
+        log.info(f"bag closed: {self.writer.path}: " + RECORDER_CLOSED.format(received=received, written=written))
         if lost:
             log.error(f"not written: {lost}")
             return EXIT_FAILED

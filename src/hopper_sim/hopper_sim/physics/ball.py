@@ -27,7 +27,7 @@ def simulate_ball(ball: BallParams, g: float, duration: float, dt: float = 1e-4)
     """Drop the ball from ``ball.h`` at rest; Eq. 5 with the ground force of Eq. 6-8 (form of Eq. 10).
 
     The ground is a Kelvin-Voigt spring-damper on the ball's indentation y_r = y_B (ground at rest),
-    switched on for y_r <= 0 (Eq. 7-8). Steps are exact (:mod:`hopper_sim.dynamics`); ``dt`` only sets
+    switched on for y_r <= 0 (Eq. 7-8). Steps are exact (:mod:`hopper_sim.physics.dynamics`); ``dt`` only sets
     the output sampling.
     """
     mass = PointMass(ball.m, [Stop(0.0, +1, ball.k, ball.b, ball.contact_law == UNILATERAL)], ball.h, 0.0)

@@ -35,7 +35,7 @@ class HopperPlant:
     Literal reading of the paper: each limiter is a spring-damper fixed in the ground frame {A} at
     Z_bus, Z_bls (on the body) and Z_tus (on the toe), with the ground's K_g and R_g; the motor is the
     only coupling between the masses. Over one control period the motor force is held (zero-order
-    hold), so both masses are stepped exactly (:mod:`hopper_sim.dynamics`) in ``substeps`` slices;
+    hold), so both masses are stepped exactly (:mod:`hopper_sim.physics.dynamics`) in ``substeps`` slices;
     the slices only set how often the ground force peak and the limiter flags are sampled.
     """
 

@@ -1,221 +1,30 @@
-"""The reproduction report: every table and figure of ``docs/reproduction.md``, computed from the code.
+"""The paper's four claims and the force-limiting tables of ``docs/reproduction.md``, from fresh runs.
 
 The document's prose is written by hand; each table (and each verdict line) sits between markers
-``<!-- generated: NAME -->`` and ``<!-- /generated: NAME -->`` and is replaced by :func:`update_document`
-with what :func:`generate_blocks` computes from fresh runs of the offline loop (the same core the
-nodes run). ``hopper report`` rewrites the blocks and the figures; ``hopper report --check`` and
-test/test_reproduction.py fail when the committed document is stale.
-
-Closed forms used for the drop landing (robot of mass M = m_b + m_t released at rest from toe height h):
-
-* touchdown speed v_td = sqrt(2 g h); ground force at the touchdown instant R_g v_td (the spring is
-  not yet indented, Eq. 12 with the paper's contact law): the floor claim (3) is about;
-* momentum balance with the ground force held at F_lim after touchdown: the robot stops after
-  t_s = M v_td / (F_lim - M g); the toe is stopped at once, so the body carries M v_td and moves
-  s = M^2 v_td^2 / (2 m_b (F_lim - M g)) (the stroke needed); the stroke available is L_b - Z_bls.
+``<!-- generated: NAME -->`` and ``<!-- /generated: NAME -->`` and is replaced with what
+:func:`generate_blocks` computes from the offline loop (the same core the nodes run). The closed forms
+of the drop landing are in :mod:`hopper_sim.analysis.landings`.
 """
 
 from __future__ import annotations
 
 import math
-import re
 from collections.abc import Callable
-from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
-from hopper_controller.controller import HopperController
-from hopper_msgs.types import RobotState, ToeReference
+from ..analysis.landings import LandingCheck, check_landing, limits, predict_drop
+from ..analysis.metrics import run_metrics
+from ..closed_loop import RunLog
+from ..config import RunConfig
+from .markdown import _n, _table, _yes
+from .runs import base_config, drop, run
 
-from .closed_loop import RunLog, simulate
-from .config import RunConfig, load_config
-from .metrics import CONTACT_TOL_M, controlled_window, run_metrics
-
-DOC = Path(__file__).resolve().parents[3] / "docs" / "reproduction.md"
-FIGURES = DOC.parent / "figures"
-BAND = 0.10
-"""The force-limiting target: F_lim +/- 10 % from touchdown + 10 ms until the body stops."""
-REST_TOL = 1e-3
-"""|v_b|, |v_t| (m/s) below which the robot counts as at rest at the end of a drop run."""
 CONTINUOUS_RATE_HZ = 1e5
 """Control rate of the 'continuous' proxy for claim (4)."""
 PAPER_PEAK_N = 107.0
 """The independent check's number for claim (1) (later landings, A = 0.2 m)."""
 MODES = ("paper", "alpha_fixed", "force_limit")
-
-
-def base_config() -> RunConfig:
-    """The paper defaults of ``config/hopper.yaml`` (the report never reads a user's file)."""
-    from .config import DEFAULT_PARAMS_FILE
-
-    return load_config(DEFAULT_PARAMS_FILE if DEFAULT_PARAMS_FILE.exists() else None)
-
-
-def run(cfg: RunConfig, **values: object) -> tuple[RunConfig, RunLog]:
-    """``cfg`` with dotted parameters changed (``run(cfg, **{"alpha.f_lim": 80})``), simulated."""
-    cfg = cfg.with_values(values)
-    return cfg, simulate(cfg)
-
-
-def drop(cfg: RunConfig, h: float, mode: str, delay: int = 0, rate: float = 1000.0, **values: object):
-    """A drop from toe height ``h``, long enough for the landing to end (touchdown + 0.8 s)."""
-    duration = math.sqrt(2.0 * h / cfg.scenario.g) + 0.8
-    return run(
-        cfg,
-        **{
-            "scenario.name": "drop",
-            "scenario.drop_height": h,
-            "controller.mode": mode,
-            "timing.command_delay_samples": delay,
-            "timing.control_rate_hz": rate,
-            "sim.duration": duration,
-            **values,
-        },
-    )
-
-
-def limits(cfg: RunConfig) -> tuple[float, float, float]:
-    r = cfg.robot
-    return r.z_bls, r.z_bus, r.z_tus
-
-
-# --- drop landing: closed forms and the force-limiting check -------------------------------------
-
-
-@dataclass(frozen=True)
-class DropPrediction:
-    """Closed forms of the module docstring for one drop."""
-
-    v_td: float
-    floor_n: float
-    stroke_needed_m: float
-    stroke_available_m: float
-    stop_time_s: float
-
-    @property
-    def feasible(self) -> bool:
-        """Enough stroke for F_lim (and F_lim above the weight); the floor is reported separately."""
-        return self.stroke_needed_m < self.stroke_available_m
-
-
-def predict_drop(cfg: RunConfig, h: float, f_lim: float) -> DropPrediction:
-    r, g = cfg.robot, cfg.scenario.g
-    m = r.m_b + r.m_t
-    v = math.sqrt(2.0 * g * h)
-    net = f_lim - m * g
-    stroke = m * m * v * v / (2.0 * r.m_b * net) if net > 0.0 else math.inf
-    t_s = m * v / net if net > 0.0 else math.inf
-    return DropPrediction(v, r.r_g * v, stroke, r.l_b - r.z_bls, t_s)
-
-
-@dataclass(frozen=True)
-class LandingCheck:
-    """The first landing of a drop run, measured on the sampled signals (what a user's sensors give)."""
-
-    touchdown_s: float
-    touchdown_peak_n: float
-    """Largest ground force inside the first 10 ms (in-period peak: touchdown jump included)."""
-    window_min_n: float | None
-    window_max_n: float | None
-    """Min / max sampled ground force from touchdown + 10 ms until the body stops (None: no window)."""
-    body_stopped_after_s: float | None
-    stroke_used_m: float
-    limiter_hit: bool
-    at_rest: bool
-    """At the end: |v_b|, |v_t| < REST_TOL, toe on the ground, force = weight within 1 N, no limiter."""
-
-    def in_band(self, f_lim: float) -> bool:
-        if self.window_min_n is None or self.window_max_n is None:
-            return False
-        return (1 - BAND) * f_lim <= self.window_min_n and self.window_max_n <= (1 + BAND) * f_lim
-
-    def target_met(self, f_lim: float) -> bool:
-        return self.in_band(f_lim) and not self.limiter_hit and self.at_rest
-
-
-def landing_window(log: RunLog) -> tuple[int, int, int] | None:
-    """(touchdown, window start, body-stop) sample indices, as metrics.py defines them."""
-    contact = np.flatnonzero(log.z_t <= CONTACT_TOL_M)
-    if contact.size == 0:
-        return None
-    td = int(contact[0])
-    start, stop = controlled_window(log.v_b, td, len(log.t), float(log.t[1] - log.t[0]))
-    return td, start, stop
-
-
-def check_landing(log: RunLog, cfg: RunConfig) -> LandingCheck:
-    win = landing_window(log)
-    if win is None:
-        raise ValueError("the run has no touchdown")
-    td, start, stop = win
-    window = log.f_contact[start:stop]
-    r, g = cfg.robot, cfg.scenario.g
-    weight = (r.m_b + r.m_t) * g
-    rest = (
-        abs(log.v_b[-1]) < REST_TOL
-        and abs(log.v_t[-1]) < REST_TOL
-        and log.z_t[-1] <= 0.0
-        and abs(log.f_contact[-1] - weight) < 1.0
-    )
-    hit = bool(run_metrics(vars(log), "drop", limits(cfg)).limiter_hit or log.limiter.any())
-    return LandingCheck(
-        touchdown_s=float(log.t[td]),
-        touchdown_peak_n=float(log.f_peak[td:start].max()),
-        window_min_n=float(window.min()) if window.size else None,
-        window_max_n=float(window.max()) if window.size else None,
-        body_stopped_after_s=float(log.t[stop] - log.t[td]) if stop < len(log.t) else None,
-        stroke_used_m=float(log.z_b[td] - log.z_b[td:].min()),
-        limiter_hit=hit,
-        at_rest=bool(rest and not hit),
-    )
-
-
-def force_limit_extra(log: RunLog, cfg: RunConfig) -> dict:
-    """Drop metrics beyond metrics.py (``Metrics.extra`` keys): the window minimum and the shortfall."""
-    c = check_landing(log, cfg)
-    f_lim = cfg.alpha.f_lim
-    p = predict_drop(cfg, cfg.scenario.drop_height, f_lim)
-    return {
-        "landing_force_min_N": c.window_min_n,
-        "touchdown_peak_N": c.touchdown_peak_n,
-        "touchdown_floor_N": p.floor_n,
-        "floor_above_f_lim": p.floor_n > f_lim,
-        "stroke_needed_m": p.stroke_needed_m,
-        "stroke_available_m": p.stroke_available_m,
-        "in_band": c.in_band(f_lim),
-        "at_rest": c.at_rest,
-        "target_met": c.target_met(f_lim),
-    }
-
-
-def replay_states(log: RunLog, cfg: RunConfig) -> tuple[list, np.ndarray]:
-    """Step a fresh controller through the logged samples: the mode's internal state per sample, and
-    the motor force it computes (equal to ``log.f_motor``: the controller is a function of its inputs)."""
-    ctrl = HopperController(cfg.controller_config())
-    states, f_motor = [], np.empty(len(log.t))
-    for k in range(len(log.t)):
-        st = RobotState(log.t[k], log.z_b[k], log.v_b[k], log.z_t[k], log.v_t[k], log.f_contact[k])
-        f_motor[k] = ctrl.step(st, ToeReference(log.t[k], log.z_ref[k], log.v_ref[k])).f_motor
-        states.append(ctrl.last_state)
-    return states, f_motor
-
-
-# --- the four claims ---------------------------------------------------------------------------
-
-
-def _table(header: list[str], rows: list[list[str]]) -> str:
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    lines += ["| " + " | ".join(row) + " |" for row in rows]
-    return "\n".join(lines)
-
-
-def _n(x: float | None, digits: int = 1) -> str:
-    return "-" if x is None else f"{x:.{digits}f}"
-
-
-def _yes(flag: bool) -> str:
-    return "yes" if flag else "no"
 
 
 def _hop_landing_peaks(log: RunLog, cfg: RunConfig) -> tuple[list[float], list[float], float, float]:
@@ -464,99 +273,3 @@ def generate_blocks(cfg: RunConfig | None = None) -> dict[str, str]:
     for section in SECTIONS:
         blocks.update(section(cfg))
     return blocks
-
-
-# --- the document --------------------------------------------------------------------------------
-
-BLOCK = re.compile(
-    r"(<!-- generated: (?P<name>[\w-]+) -->\n)(?P<body>(?:.*?\n)?)(<!-- /generated: (?P=name) -->)", re.S
-)
-
-
-def read_blocks(text: str) -> dict[str, str]:
-    """The body of every generated block, by name (without its last newline)."""
-    return {m["name"]: m["body"].removesuffix("\n") for m in BLOCK.finditer(text)}
-
-
-def update_document(text: str, blocks: dict[str, str]) -> str:
-    """``text`` with every generated block replaced; a block the text lacks is an error."""
-    missing = set(blocks) - set(read_blocks(text))
-    if missing:
-        raise ValueError(f"document lacks generated blocks: {', '.join(sorted(missing))}")
-    return BLOCK.sub(lambda m: m[1] + blocks.get(m["name"], m["body"].removesuffix("\n")) + "\n" + m[4], text)
-
-
-# --- figures -------------------------------------------------------------------------------------
-
-
-def write_figures(cfg: RunConfig | None = None, out: Path = FIGURES, h: float = 0.08) -> list[Path]:
-    """GIF with and without force limiting, body trajectory with the stops, alpha and the mode's state."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    cfg = base_config() if cfg is None else cfg
-    out.mkdir(parents=True, exist_ok=True)
-    runs = {mode: drop(cfg, h, mode, delay=1) for mode in MODES}
-    c0, l0 = runs["force_limit"]
-    td = float(l0.t[np.flatnonzero(l0.z_t <= 0.0)[0]])
-    f_lim = cfg.alpha.f_lim
-    labels = {
-        "paper": "Eq. 25 (paper, literal)",
-        "alpha_fixed": "alpha = 1 (on top of Eq. 25)",
-        "force_limit": "force_limit mode",
-    }
-    paths = []
-
-    fig, ax = plt.subplots(figsize=(7, 3.8), dpi=90)
-    for mode, (_, log) in runs.items():
-        ax.plot((log.t - td) * 1000, log.f_contact, label=labels[mode])
-    ax.axhspan((1 - BAND) * f_lim, (1 + BAND) * f_lim, color="0.85", label="F_lim +/- 10 %")
-    ax.axhline(predict_drop(cfg, h, f_lim).floor_n, ls=":", c="k", label="R_g v_td (touchdown floor)")
-    ax.axvline(10, ls="--", c="0.5", lw=0.8)
-    ax.set(xlim=(-10, 300), xlabel="time after touchdown (ms)", ylabel="ground force (N)",
-           title=f"Ground impact force, drop {h:.2f} m, 1 kHz, 1 sample delay")
-    ax.legend(fontsize=8)
-    paths.append(_save(fig, out / "drop_gif.png"))
-
-    fig, ax = plt.subplots(figsize=(7, 3.8), dpi=90)
-    for mode, (_, log) in runs.items():
-        ax.plot(log.t, log.z_b, label=f"body, {labels[mode]}")
-    ax.plot(l0.t, l0.z_t, c="0.4", lw=0.8, label="toe (force_limit)")
-    ax.axhline(cfg.robot.z_bls, c="r", ls="--", label="lower body stop Z_bls")
-    ax.set(xlabel="time (s)", ylabel="height (m)", title="Body trajectory and its lower stop")
-    ax.legend(fontsize=8)
-    paths.append(_save(fig, out / "drop_body.png"))
-
-    states, _ = replay_states(l0, c0)
-    fig, (a1, a2) = plt.subplots(2, 1, figsize=(7, 4.8), dpi=90, sharex=True)
-    a1.plot(runs["paper"][1].t, runs["paper"][1].alpha, label="alpha, Eq. 25")
-    a1.plot(l0.t, l0.alpha, label="alpha, force_limit (1 flight/limit, 0 hold)")
-    a1.set(ylabel="alpha")
-    a1.legend(fontsize=8)
-    phase = np.array([("flight", "limit", "hold").index(s.phase) for s in states])
-    a2.plot(l0.t, [s.f_ref for s in states], label="reference flow f_ref (m/s)")
-    a2.step(l0.t, phase * 0.5, where="post", label="phase (0 flight, 0.5 limit, 1 hold)")
-    a2.set(xlabel="time (s)", ylabel="force_limit state")
-    a2.legend(fontsize=8)
-    paths.append(_save(fig, out / "drop_state.png"))
-
-    fig, ax = plt.subplots(figsize=(7, 3.8), dpi=90)
-    for mode in ("paper", "alpha_fixed"):
-        _, log = run(cfg, **{"scenario.name": "hop", "controller.mode": mode, "sim.duration": 3.0})
-        ax.plot(log.t, log.f_contact, label=labels[mode], lw=0.9)
-    ax.axhline(f_lim, c="k", ls="--", label="F_lim")
-    ax.set(xlabel="time (s)", ylabel="ground force (N)", title="Periodic hopping (Eq. 26, A = 0.2 m)")
-    ax.legend(fontsize=8)
-    paths.append(_save(fig, out / "hop_gif.png"))
-    return paths
-
-
-def _save(fig, path: Path) -> Path:
-    import matplotlib.pyplot as plt
-
-    fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
-    return path

@@ -15,15 +15,15 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..cli.launch import NODES, node_args, resolved_params
 from ..config import RunConfig
-from ..launching import NodeSet, node_command
-from ..nodes.recorder import MATCHED_PREFIX, PROGRESS_PREFIX
+from .node_table import BY_NAME, ros_args, write_params_file
+from .processes import NodeSet, node_command
+from .protocol import RECORDER_CLOSED, RECORDER_MATCHED, RECORDER_PROGRESS
 
 MATCH_TIMEOUT_S = 60.0
 UPSTREAM = ("motor/force_command", "controller/alpha", "reference/toe_pose", "reference/toe_twist")
 """Topics whose writers the recorder must have matched before the plant starts."""
-CLOSED = re.compile(r"received (\d+), written (\d+) messages")
+CLOSED = re.compile(RECORDER_CLOSED.format(received=r"(\d+)", written=r"(\d+)"))
 
 
 class SessionError(Exception):
@@ -46,21 +46,20 @@ def _last(lines: list[str], prefix: str) -> str | None:
 
 
 def recorder_matched(lines: list[str]) -> set[str]:
-    text = _last(lines, MATCHED_PREFIX)
+    text = _last(lines, RECORDER_MATCHED)
     return set(text.split(",")) if text else set()
 
 
 def recorder_progress(lines: list[str]) -> float | None:
     """Bag time (s) of the recorder's latest progress line."""
-    text = _last(lines, PROGRESS_PREFIX)
+    text = _last(lines, RECORDER_PROGRESS)
     return float(text.split(" s,")[0]) if text else None
 
 
-def _command(name: str, params: Path, cfg: RunConfig) -> list[str]:
-    if name == "recorder":
-        return node_command("hopper_sim", "recorder", node_args(params, cfg, "recorder"))
-    package, executable = next((p, e) for n, p, e in NODES if n == name)
-    return node_command(package, executable, node_args(params, cfg, name))
+def command_of(name: str, params: Path) -> list[str]:
+    """The command line of node ``name`` of the table, started with ``params``."""
+    spec = BY_NAME[name]
+    return node_command(spec.package, spec.executable, ros_args(params))
 
 
 def _wait(nodes: NodeSet, done: Callable[[], bool], timeout: float, what: str) -> None:
@@ -93,14 +92,14 @@ def record_lockstep(
     cfg = cfg.with_values(
         {"node.mode": "lockstep", "node.min_subscribers": 2 + extra_subscribers, "bag.output": str(bag)}
     )
-    params = resolved_params(cfg, workdir / "params.yaml")
+    params = write_params_file(cfg, workdir / "params.yaml")
     start = time.monotonic()
     for name in ("recorder", "reference", "controller"):
-        nodes.start(name, _command(name, params, cfg))
+        nodes.start(name, command_of(name, params))
     rec = nodes.children["recorder"]
     matched = lambda: set(UPSTREAM) <= recorder_matched(rec.lines) and ready()  # noqa: E731
     _wait(nodes, matched, MATCH_TIMEOUT_S, "matching the recorder")
-    nodes.start("plant", _command("plant", params, cfg))
+    nodes.start("plant", command_of("plant", params))
     plant = nodes.children["plant"]
 
     def finished() -> bool:

@@ -1,0 +1,11 @@
+"""Lines a node prints that a launcher waits on (the recorder's matching and progress).
+
+The recorder logs them through its logger; :mod:`.session` parses them from the streamed output.
+"""
+
+RECORDER_MATCHED = "publishers matched on:"
+"""Then the comma-separated relative topic names whose publishers the recorder has matched."""
+RECORDER_PROGRESS = "recording: bag time"
+"""Then ``<seconds> s, <n> messages``."""
+RECORDER_CLOSED = "received {received}, written {written} messages"
+"""The recorder's last line: what it took from DDS and what it wrote."""
