@@ -274,3 +274,13 @@ class NodeParams(ParamGroup):
         min_exclusive=True,
         max=60.0,
     )
+    command_source: str = param(
+        "impedance_controller",
+        "Name of the node (in the plant's namespace) whose motor commands the plant applies; other publishers"
+        " of motor/force_command are refused",
+    )
+    run_id: str = param(
+        "",
+        "Identity of the run (hopper launch sets one); a node that sees a peer of another run id refuses to"
+        " go on. Empty: not checked",
+    )

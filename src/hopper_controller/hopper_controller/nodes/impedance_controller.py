@@ -37,7 +37,8 @@ from hopper_msgs.ros.conversions import (
     to_stamp,
     wrench,
 )
-from hopper_msgs.ros.params import declare_and_read, publish_parameters, watch_groups
+from hopper_msgs.ros.params import declare_and_read, watch_groups
+from hopper_msgs.ros.peers import join_run
 from hopper_msgs.ros.runtime import run_node
 from hopper_msgs.types import ControlOutput, RobotState, ToeReference
 
@@ -82,7 +83,7 @@ class ControllerNode(Node):
         values = declare_and_read(self, GROUPS, runtime=RUNTIME)
         self.field_of = {cls.PREFIX: name for name, cls in groups.items()}
         self.controller = HopperController(ControllerConfig(**{n: values[cls.PREFIX] for n, cls in groups.items()}))
-        self._publish_params = publish_parameters(self, c.CONTROLLER_PARAMETERS, values)
+        self._publish_params = join_run(self, c.CONTROLLER_PARAMETERS, values)
         watch_groups(self, [cls for cls in GROUPS if cls.PREFIX in RUNTIME], self._on_params)
         self.lockstep = values["node"].mode == "lockstep"
         self.max_ref_skew = values["node"].command_timeout

@@ -23,7 +23,8 @@ from hopper_msgs.params import NodeParams, ParamGroup, ScenarioParams, TimingPar
 from hopper_msgs.ros import qos
 from hopper_msgs.ros.clock import follow_plant_clock
 from hopper_msgs.ros.conversions import from_stamp, reference_messages
-from hopper_msgs.ros.params import declare_and_read, publish_parameters, watch_groups
+from hopper_msgs.ros.params import declare_and_read, watch_groups
+from hopper_msgs.ros.peers import join_run
 from hopper_msgs.ros.runtime import run_node
 
 from ..params import ReferenceParams
@@ -39,7 +40,7 @@ class ReferenceNode(Node):
         values = declare_and_read(self, GROUPS, runtime=[ReferenceParams.PREFIX])
         self.scenario: ScenarioParams = values["scenario"]
         self.reference: ReferenceParams = values["reference"]
-        self._publish_params = publish_parameters(self, c.REFERENCE_PARAMETERS, values)
+        self._publish_params = join_run(self, c.REFERENCE_PARAMETERS, values)
         watch_groups(self, [ReferenceParams], self._on_params)
         self._pose_pub = self.create_publisher(PoseStamped, c.REFERENCE_POSE, qos.SENSOR)
         self._twist_pub = self.create_publisher(TwistStamped, c.REFERENCE_TWIST, qos.SENSOR)

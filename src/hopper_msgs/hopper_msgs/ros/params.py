@@ -11,7 +11,6 @@ checks included) and refused with that reason, the old value kept.
 from __future__ import annotations
 
 import dataclasses
-import json
 import sys
 from collections.abc import Callable, Iterable, Mapping
 from typing import Any
@@ -19,10 +18,8 @@ from typing import Any
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from std_msgs.msg import String
 
 from ..params import ParamError, ParamGroup, ParamSpec, coerce, iter_specs
-from . import qos
 from .overrides import start_overrides
 
 INT64_MIN, INT64_MAX = -(2**63), 2**63 - 1
@@ -79,21 +76,6 @@ def declare_and_read(
     groups = list(groups)
     declare_groups(node, groups, runtime)
     return read_groups(node, groups)
-
-
-def publish_parameters(node: Node, topic: str, groups: Mapping[str, ParamGroup]) -> Callable[..., None]:
-    """Publish ``groups`` as JSON on the latched ``topic`` (one of ``contract.PARAMETER_TOPICS``) now;
-    returns a function that publishes the changed groups again (for :func:`watch_groups`)."""
-    current = {k: v for group in groups.values() for k, v in group.as_dict().items()}
-    pub = node.create_publisher(String, topic, qos.LATCHED)
-
-    def publish(changed: Mapping[str, ParamGroup] | None = None) -> None:
-        for group in (changed or {}).values():
-            current.update(group.as_dict())
-        pub.publish(String(data=json.dumps(current, sort_keys=True)))
-
-    publish()
-    return publish
 
 
 def read_group(node: Node, cls: type[ParamGroup], changes: Mapping[str, Any] | None = None) -> ParamGroup:

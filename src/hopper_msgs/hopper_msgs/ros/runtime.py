@@ -1,7 +1,13 @@
-"""The ``main()`` of every hopper node: init, spin on a SingleThreadedExecutor, clean exit codes.
+"""The ``main()`` of every hopper node: init, spin, and a clean stop whatever ends the run.
 
 Exit codes: 0 after Ctrl-C / SIGTERM or when the node finishes its run, 2 on invalid parameters
-(one line on stderr through the node's logger, no traceback), 1 if the node reports a failure.
+(one line through the node's logger, no traceback), 1 if the node reports a failure.
+
+SIGINT and SIGTERM are handled here, not by rclpy (whose handler shuts the context down at once): the
+signal only asks the spin loop to stop, so the node's :meth:`on_stop` (a summary, a safe motor
+command) still runs with a live context and its log lines reach ``/rosout``; only then are the node,
+the executor and the context torn down, in that order. A signal during start-up (before the node
+exists) ends the process the same way, with exit code 0 and no traceback.
 """
 
 from __future__ import annotations
@@ -15,26 +21,49 @@ import rclpy
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
 
 from ..params import ParamError
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_PARAMS = 0, 1, 2
+SPIN_TIMEOUT_S = 0.1
+"""Longest wait for work before the loop looks at the stop flag again."""
 
 
 class NodeFinished(Exception):
     """Raised from a callback when the node's run is over; ``code`` is the exit code."""
 
-    def __init__(self, code: int = EXIT_OK):
-        super().__init__(code)
+    def __init__(self, code: int = EXIT_OK, reason: str = ""):
+        super().__init__(code, reason)
         self.code = code
+        self.reason = reason
+
+
+class StopRequest:
+    """Set by SIGINT/SIGTERM; the spin loop polls it."""
+
+    def __init__(self) -> None:
+        self.requested = False
+        self.signal: int | None = None
+
+    def __call__(self, signum: int, _frame) -> None:
+        self.requested = True
+        self.signal = signum
+
+    def install(self) -> None:
+        signal.signal(signal.SIGINT, self)
+        signal.signal(signal.SIGTERM, self)
 
 
 def run_node(name: str, factory: Callable[[], Node], argv: Sequence[str] | None = None) -> int:
-    """Create the node with ``factory`` and spin it until shutdown; return the exit code."""
+    """Create the node with ``factory`` and spin it until it finishes or a signal asks it to stop."""
+    stop = StopRequest()
+    stop.install()  # before rclpy.init: a Ctrl-C during start-up is a clean stop too
     args = list(sys.argv if argv is None else argv)
-    rclpy.init(args=args)
-    node = None
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    node: Node | None = None
     executor = SingleThreadedExecutor()
+    code = EXIT_OK
     try:
         try:
             node = factory()
@@ -42,18 +71,37 @@ def run_node(name: str, factory: Callable[[], Node], argv: Sequence[str] | None 
             rclpy.logging.get_logger(name).fatal(f"invalid parameters: {exc}")
             return EXIT_BAD_PARAMS
         executor.add_node(node)
-        try:
-            executor.spin()
-        except NodeFinished as done:
-            return done.code
-        return EXIT_OK
+        code = _spin(executor, stop)
+        return code
     except (KeyboardInterrupt, ExternalShutdownException):
         return EXIT_OK
     finally:
-        # A second Ctrl-C (or a launcher's SIGINT after the terminal's) must not cut the clean-up short.
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
-        executor.shutdown(timeout_sec=1.0)
+        signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C must not cut the clean-up short
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
         if node is not None:
+            _on_stop(node, code)
+            executor.remove_node(node)
             node.destroy_node()
+        executor.shutdown(timeout_sec=1.0)
         rclpy.try_shutdown()
         gc.collect()  # finalise rclpy futures now, not at interpreter exit (avoids 'Exception ignored' noise)
+
+
+def _spin(executor: SingleThreadedExecutor, stop: StopRequest) -> int:
+    while not stop.requested:
+        try:
+            executor.spin_once(timeout_sec=SPIN_TIMEOUT_S)
+        except NodeFinished as done:
+            return done.code
+    return EXIT_OK
+
+
+def _on_stop(node: Node, code: int) -> None:
+    """The node's own last words (``on_stop(code)``), logged while the context is still alive."""
+    hook = getattr(node, "on_stop", None)
+    if hook is None:
+        return
+    try:
+        hook(code)
+    except Exception as exc:  # the clean-up must go on: report, do not raise
+        node.get_logger().error(f"on_stop failed: {type(exc).__name__}: {exc}")

@@ -10,12 +10,16 @@ node is stopped by its PID; the exit code is non-zero if a node died or exited n
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 import tempfile
 from pathlib import Path
 
-from ..system.node_table import CONTROL_LOOP, ros_args, write_params_file
+from ..config import RunConfig
+from ..interface import backend_class
+from ..system.node_table import CONTROL_LOOP, new_run_id, ros_args, write_params_file
 from ..system.processes import NodeSet, node_command, ros_env
+from . import UserError
 from .common import add_param_args, add_param_option, config_from_args
 
 
@@ -30,13 +34,21 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def _overrides(args: argparse.Namespace) -> dict[str, object]:
-    """``--duration`` is simulated seconds (``sim.duration``) in lockstep, wall seconds in realtime."""
-    return {"sim.duration": args.duration} if args.duration is not None and args.mode != "realtime" else {}
+def launch_config(args: argparse.Namespace) -> RunConfig:
+    """The run's parameters, all checked before any node starts: ``--duration`` is simulated seconds
+    (``sim.duration``) in lockstep, wall seconds in realtime; the backend must exist."""
+    cfg = config_from_args(args, {"node.run_id": new_run_id()})
+    if args.duration is not None:
+        if not (math.isfinite(args.duration) and args.duration > 0):
+            raise UserError(f"--duration must be a positive number of seconds, got {args.duration:g}")
+        if cfg.node.mode == "lockstep":
+            cfg = cfg.with_values({"sim.duration": args.duration})
+    backend_class(cfg.node.backend)  # ParamError naming node.backend if unknown
+    return cfg
 
 
 def run(args: argparse.Namespace) -> int:
-    cfg = config_from_args(args, _overrides(args))
+    cfg = launch_config(args)
     lockstep = cfg.node.mode == "lockstep"
     with tempfile.TemporaryDirectory(prefix="hopper-launch-") as tmp, NodeSet(env=ros_env()) as nodes:
         params = write_params_file(cfg, Path(tmp) / "params.yaml")
@@ -47,7 +59,7 @@ def run(args: argparse.Namespace) -> int:
             if lockstep:
                 died = nodes.wait_any()
             else:
-                died = nodes.wait_any(args.duration)
+                died = nodes.wait_any(args.duration)  # wall seconds (None: until Ctrl-C)
         except KeyboardInterrupt:
             died = None
         early = died is not None and not (lockstep and died.name == "plant" and died.returncode == 0)

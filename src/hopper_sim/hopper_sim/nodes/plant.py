@@ -18,7 +18,6 @@ published on ``plant/applied_force`` (diagnostic).
 
 from __future__ import annotations
 
-import math
 import sys
 import time
 from collections import deque
@@ -34,13 +33,15 @@ from hopper_msgs import contract as c
 from hopper_msgs.params import NodeParams, ScenarioParams, TimingParams
 from hopper_msgs.ros import qos
 from hopper_msgs.ros.conversions import from_stamp, stamp_ns, state_messages, to_stamp, wrench
-from hopper_msgs.ros.params import declare_and_read, publish_parameters
-from hopper_msgs.ros.runtime import NodeFinished, run_node
+from hopper_msgs.ros.params import declare_and_read
+from hopper_msgs.ros.peers import join_run
+from hopper_msgs.ros.runtime import EXIT_FAILED, NodeFinished, run_node
 
 from ..config import RunConfig
 from ..interface import RobotInterface, backend_class
 from ..physics.params import RobotParams, SimParams
-from .command_gate import CommandGate
+from .command_gate import QUIET, CommandGate, FloodMeter, Refusal, Throttle
+from .command_sources import CommandSources, gid_of
 from .loop_stats import LoopStats
 
 GROUPS = (TimingParams, ScenarioParams, SimParams, RobotParams, ReferenceParams, NodeParams)
@@ -48,6 +49,10 @@ GROUPS = (TimingParams, ScenarioParams, SimParams, RobotParams, ReferenceParams,
 LINGER_S = 0.5
 """Lockstep: wall seconds the finished plant keeps spinning so the last messages are delivered."""
 WARN_THROTTLE_S = 1.0
+SEPARATE_RUNS = (
+    "Two runs on one ROS_DOMAIN_ID and namespace mix their data: give each its own ROS_DOMAIN_ID, or its own"
+    " namespace (--ros-args -r __ns:=/hopper2)."
+)
 
 
 def plant_config(node: Node) -> RunConfig:
@@ -59,11 +64,14 @@ class PlantNode(Node):
     def __init__(self) -> None:
         super().__init__("plant", namespace=c.NAMESPACE)
         self.cfg = plant_config(self)
-        publish_parameters(self, c.PLANT_PARAMETERS, {g.PREFIX: getattr(self.cfg, g.PREFIX) for g in GROUPS})
+        join_run(self, c.PLANT_PARAMETERS, {g.PREFIX: getattr(self.cfg, g.PREFIX) for g in GROUPS})
         node: NodeParams = self.cfg.node
         self.robot: RobotInterface = backend_class(node.backend).from_config(self.cfg)
         self.period = self.cfg.timing.period
         self.gate = CommandGate(node.command_timeout)
+        self.sources = CommandSources(self, c.MOTOR_COMMAND, node.command_source)
+        self._warn = Throttle(WARN_THROTTLE_S)
+        self.flood = FloodMeter(self.cfg.timing.control_rate_hz, self._on_flood)
         self.stats = LoopStats()
         self._state_pubs = [
             self.create_publisher(PoseStamped, c.BODY_POSE, qos.SENSOR),
@@ -88,7 +96,7 @@ class PlantNode(Node):
             self._finished = False
             self._started = False
             self._controller_seen: float | None = None
-            self._published_at = time.monotonic()
+            self._published_at = self._accepted_at = time.monotonic()
             self.create_timer(node.resend_period, self._resend, clock=wall)
         else:
             self._stale = True
@@ -114,19 +122,35 @@ class PlantNode(Node):
         self._applied_pub.publish(wrench(t, self.robot.applied_force))
         self.state = self.robot.read()
 
-    def _on_command(self, msg: WrenchStamped) -> None:
+    def _on_command(self, msg: WrenchStamped, info: dict) -> None:
         f, stamp = msg.wrench.force.z, msg.header.stamp
-        if not math.isfinite(f):
-            self.gate.offer(from_stamp(stamp), f)
-            self._refused_pub.publish(UInt64(data=self.gate.refused))
-            self.get_logger().warning(f"refused motor command {f} (stamp {from_stamp(stamp):.6f} s)")
+        gid = gid_of(info)
+        controller = self.sources.is_controller(gid)
+        self.flood.count()
+        if self.lockstep:
+            self._lockstep_command(stamp_ns(stamp), f, gid, controller)
             return
-        if not self.lockstep:
+        reason = self.gate.offer_realtime(from_stamp(stamp), f, self.state.t, gid, controller)
+        if reason is None:
             self.stats.command_received(stamp_ns(stamp), time.monotonic())
-            self.gate.offer(from_stamp(stamp), f)
+        else:
+            self._refused(reason, from_stamp(stamp), f, gid)
+
+    def _lockstep_command(self, ns: int, f: float, gid: bytes | None, controller: bool) -> None:
+        if self._finished or not self._started:
+            return  # no sample is awaited
+        silent = time.monotonic() - self._accepted_at > self.cfg.node.resend_period
+        reason = self.gate.offer_lockstep(ns, f, stamp_ns(to_stamp(self.state.t)), gid, controller, silent)
+        if reason is not None:
+            self._refused(reason, ns * 1e-9, f, gid)
+            if reason == Refusal.FOREIGN:
+                self._fail(
+                    f"motor commands from {self.sources.describe(gid)}, not the run's controller "
+                    f"{self.sources.controller}: lockstep refuses to run with two command sources. "
+                    f"{SEPARATE_RUNS}"
+                )
             return
-        if self._finished or stamp_ns(stamp) != stamp_ns(to_stamp(self.state.t)):
-            return  # not the command of the awaited sample (a duplicate or a stale one)
+        self._accepted_at = time.monotonic()
         self._delay.append(f)
         self._apply(self._delay.popleft())
         self._k += 1
@@ -135,6 +159,28 @@ class PlantNode(Node):
             return
         self._publish_state()
         self._published_at = time.monotonic()
+
+    def _refused(self, reason: Refusal, stamp: float, f: float, gid: bytes | None) -> None:
+        """Count (``plant/refused_commands``) and warn, throttled per reason; the motor never sees it."""
+        self._refused_pub.publish(UInt64(data=self.gate.refused_total))
+        if reason in QUIET or not self._warn(reason, time.monotonic()):
+            return
+        self.get_logger().warning(
+            f"refused motor command ({reason}): {f:g} N stamped {stamp:.6f} s from {self.sources.describe(gid)}"
+            f" at plant time {self.state.t:.6f} s [{self.gate.summary()}]"
+        )
+
+    def _on_flood(self, rate: float) -> None:
+        if self._warn("flood", time.monotonic()):
+            self.get_logger().warning(
+                f"command flood: {rate:.0f} motor commands/s at a {self.cfg.timing.control_rate_hz:g} Hz loop, from "
+                f"{', '.join(self.sources.publishers())}; only the controller's are applied"
+            )
+
+    def _fail(self, reason: str) -> None:
+        """End the run with an error (exit 1): one line that says what was found and what to do."""
+        self.get_logger().error(reason)
+        raise NodeFinished(EXIT_FAILED, reason)
 
     def _finish(self) -> None:
         self._finished = True
@@ -152,15 +198,17 @@ class PlantNode(Node):
             self._published_at = time.monotonic()
 
     def _start_when_controlled(self) -> None:
-        """Lockstep: publish sample 0 one resend period after every state topic has
-        ``node.min_subscribers`` matched subscribers and a command publisher exists.
+        """Lockstep: publish sample 0 one resend period after every state topic has matched all the
+        subscribers the graph shows on it (recorders started before the plant included), at least
+        ``node.min_subscribers``, and a command publisher exists.
 
         The settling period lets the other endpoints of the same participants match too.
         """
         now = time.monotonic()
         matched = min(pub.get_subscription_count() for pub in self._state_pubs)
+        discovered = max(len(self.get_subscriptions_info_by_topic(pub.topic_name)) for pub in self._state_pubs)
         commanded = self.count_publishers(self.resolve_topic_name(c.MOTOR_COMMAND)) > 0
-        if matched < self.cfg.node.min_subscribers or not commanded:
+        if matched < max(self.cfg.node.min_subscribers, discovered) or not commanded:
             self._controller_seen = None
         elif self._controller_seen is None:
             self._controller_seen = now
@@ -187,10 +235,12 @@ class PlantNode(Node):
         self._publish_state()
         self.stats.sample_published(stamp_ns(to_stamp(self.state.t)), time.monotonic())
 
-    def destroy_node(self) -> None:
+    def on_stop(self, code: int) -> None:
+        """Last words, while the context is alive (run_node): what was refused, the loop's statistics."""
+        log = self.get_logger()
+        log.info(self.gate.summary())
         if not self.lockstep:
-            self.get_logger().info(self.stats.summary())
-        super().destroy_node()
+            log.info(self.stats.summary())
 
 
 def main(argv: list[str] | None = None) -> int:

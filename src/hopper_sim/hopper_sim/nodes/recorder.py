@@ -38,9 +38,12 @@ from hopper_msgs.params import ParamError
 from hopper_msgs.ros import qos
 from hopper_msgs.ros.clock import follow_plant_clock
 from hopper_msgs.ros.params import declare_and_read
+from hopper_msgs.ros.peers import INSTANCE_KEY
 from hopper_msgs.ros.runtime import EXIT_BAD_PARAMS, EXIT_FAILED, EXIT_OK
 
+from ..bag.gaps import Gaps, GridCoverage
 from ..bag.params import BagParams
+from ..bag.playback import header_stamp_ns
 from ..bag.writer import PARAMS_KEY, BagWriter
 from ..config import GROUPS as RUN_GROUPS
 from ..config import RunConfig
@@ -55,6 +58,11 @@ DRAIN_QUIET_S = 0.3
 """On stop: keep taking messages until none arrived for this long (wall seconds)."""
 DRAIN_MAX_S = 3.0
 COUNTS_KEY = "hopper.recorder"
+GAPS_KEY = "hopper.gaps"
+"""custom_data: JSON ``{topic: Gaps.as_dict()}`` of the stamped topics."""
+MIXED_KEY = "hopper.mixed_runs"
+GRID_TOPICS = (*c.STATE_TOPICS, *c.REFERENCE_TOPICS, c.MOTOR_COMMAND, c.APPLIED_FORCE)
+"""Topics with one message per control sample, stamped with the sample's time."""
 MATCH_CHECK_S = 0.1
 PROGRESS_S = 1.0
 
@@ -94,6 +102,10 @@ class RecorderNode(Node):
         self.received: dict[str, int] = {}
         self.node_params: dict[str, dict] = {}
         """The first parameters message of each control-loop node (what it started with)."""
+        self.instances: dict[str, set] = {}
+        self.run_ids: set[str] = set()
+        self.coverage: dict[str, GridCoverage] = {}
+        """Grid samples received per stamped topic (gaps are reported at close and in the bag)."""
         self.last_message = time.monotonic()
         self.last_stamp = 0
         self._reported = 0
@@ -103,7 +115,7 @@ class RecorderNode(Node):
             self.writer.add_topic(name, t.type, t.qos)
             self.received[name] = 0
             self.subs[t.name] = self.create_subscription(
-                message_class(t.type), name, self._callback(name, t.name), self._qos(t.qos), raw=True
+                message_class(t.type), name, self._callback(name, t.name, t.type), self._qos(t.qos), raw=True
             )
         self.writer.flush()  # topics and definitions on disk before the first message
         wall = Clock(clock_type=ClockType.STEADY_TIME)
@@ -131,18 +143,47 @@ class RecorderNode(Node):
         """The publisher's profile with a deep reader queue (:data:`MIN_DEPTH`)."""
         return qos.profile(dataclasses.replace(spec, depth=max(spec.depth, MIN_DEPTH)))
 
-    def _callback(self, name: str, relative: str):
+    def _callback(self, name: str, relative: str, msgtype: str):
         parameters = relative in c.PARAMETER_TOPICS
+        on_grid = relative in GRID_TOPICS
 
         def on_message(data: bytes) -> None:
-            if parameters and relative not in self.node_params:
-                self.node_params[relative] = json.loads(deserialize_message(data, String).data)
+            if parameters:
+                self._on_parameters(relative, data)
+            elif on_grid and (stamp := header_stamp_ns(msgtype, data)) is not None:
+                self._coverage(relative).add(stamp)
             self.received[name] += 1
             self.last_message = time.monotonic()
             self.last_stamp = self.get_clock().now().nanoseconds
             self.writer.write(name, self.last_stamp, data)
 
         return on_message
+
+    def _coverage(self, relative: str) -> GridCoverage:
+        cov = self.coverage.get(relative)
+        if cov is None:  # the grid starts at 0 in the plant's simulated time, at the first sample otherwise
+            from_zero = bool(self.get_parameter("use_sim_time").value)
+            cov = self.coverage[relative] = GridCoverage(round(self.cfg.timing.period * 1e9), from_zero)
+        return cov
+
+    def _on_parameters(self, relative: str, data: bytes) -> None:
+        doc = json.loads(deserialize_message(data, String).data)
+        self.node_params.setdefault(relative, doc)
+        self.instances.setdefault(relative, set()).add(doc.get(INSTANCE_KEY))
+        if doc.get("node.run_id"):
+            self.run_ids.add(doc["node.run_id"])
+
+    def mixed_runs(self) -> str | None:
+        """Why the bag holds data of more than one run, if it does (two plants, two run ids)."""
+        plants = self.instances.get(c.PLANT_PARAMETERS, set())
+        if len(plants) > 1:
+            return f"{len(plants)} plants published on {self.resolve_topic_name(c.PLANT_PARAMETERS)}"
+        if len(self.run_ids) > 1:
+            return f"nodes of {len(self.run_ids)} runs ({', '.join(sorted(self.run_ids))})"
+        return None
+
+    def gaps(self) -> dict[str, Gaps]:
+        return {topic: cov.gaps() for topic, cov in sorted(self.coverage.items())}
 
     def run_parameters(self) -> dict:
         """The run's parameters: the recorder's own, overridden by what the plant, controller and
@@ -163,14 +204,32 @@ class RecorderNode(Node):
         received, written = sum(self.received.values()), sum(counts.values())
         self.writer.set_custom_data(COUNTS_KEY, json.dumps({"received": received, "written": written}))
         self.writer.set_custom_data(PARAMS_KEY, json.dumps(self.run_parameters()))
+        gaps = self.gaps()
+        self.writer.set_custom_data(GAPS_KEY, json.dumps({t: g.as_dict() for t, g in gaps.items()}))
+        mixed = self.mixed_runs()
+        if mixed:
+            self.writer.set_custom_data(MIXED_KEY, mixed)
         self.writer.close()
         lost = {k: v - counts.get(k, 0) for k, v in self.received.items() if v != counts.get(k, 0)}
         log = self.get_logger()
+        code = EXIT_OK
+        for topic, g in gaps.items():
+            if g.missing:
+                log.warning(f"gaps: {topic}: {g.describe(self.cfg.timing.period)} (of {g.received + g.missing})")
+        lockstep_loss = self.cfg.node.mode == "lockstep" and any(
+            gaps[t].missing_inside for t in c.STATE_TOPICS if t in gaps
+        )
+        if lockstep_loss:
+            log.error("lockstep samples lost inside the run (see the gaps above): the bag is incomplete")
+            code = EXIT_FAILED
+        if mixed:
+            log.error(f"the bag mixes runs: {mixed}; do not analyze it")
+            code = EXIT_FAILED
         log.info(f"bag closed: {self.writer.path}: " + RECORDER_CLOSED.format(received=received, written=written))
         if lost:
             log.error(f"not written: {lost}")
             return EXIT_FAILED
-        return EXIT_OK
+        return code
 
 
 def _drain(executor: SingleThreadedExecutor, node: RecorderNode) -> None:

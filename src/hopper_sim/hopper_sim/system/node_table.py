@@ -6,6 +6,7 @@ the tests, so a node is added or renamed in one place.
 
 from __future__ import annotations
 
+import uuid
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -37,6 +38,11 @@ CONTROL_LOOP: tuple[NodeSpec, ...] = (PLANT, REFERENCE, CONTROLLER)
 """The nodes of ``hopper launch`` and the launch file, in start order."""
 ALL: tuple[NodeSpec, ...] = (*CONTROL_LOOP, RECORDER, PLAYER)
 BY_NAME = {spec.name: spec for spec in ALL}
+
+
+def new_run_id() -> str:
+    """A fresh ``node.run_id``: every node of one launch carries it, a node of another run is refused."""
+    return uuid.uuid4().hex[:8]
 
 
 def write_params_file(cfg: RunConfig, path: Path) -> Path:

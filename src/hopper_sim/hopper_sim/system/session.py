@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..config import RunConfig
-from .node_table import BY_NAME, ros_args, write_params_file
+from .node_table import BY_NAME, new_run_id, ros_args, write_params_file
 from .processes import NodeSet, node_command
 from .protocol import RECORDER_CLOSED, RECORDER_MATCHED, RECORDER_PROGRESS
 
@@ -90,7 +90,12 @@ def record_lockstep(
     ``ready``: polled with the recorder's matching before the plant starts (e.g. a test client's).
     """
     cfg = cfg.with_values(
-        {"node.mode": "lockstep", "node.min_subscribers": 2 + extra_subscribers, "bag.output": str(bag)}
+        {
+            "node.mode": "lockstep",
+            "node.min_subscribers": 2 + extra_subscribers,
+            "bag.output": str(bag),
+            "node.run_id": cfg.node.run_id or new_run_id(),
+        }
     )
     params = write_params_file(cfg, workdir / "params.yaml")
     start = time.monotonic()
