@@ -167,14 +167,18 @@ class ContractClient:
         sub(UInt64, c.REFUSED_COMMANDS, self._on_refused, qos.LATCHED)
         self._command_pub = None
 
-    def publish_command(self, msg: WrenchStamped) -> None:
-        """Publish on the motor command topic (created on first use: a lockstep plant starts when it
-        sees a command publisher, which must be the controller)."""
+    def command_publisher(self):
+        """The motor command publisher, created on first use and matched to the plant (a lockstep plant
+        starts when it sees a command publisher, which must be the controller)."""
         if self._command_pub is None:
             self._command_pub = self.node.create_publisher(WrenchStamped, c.MOTOR_COMMAND, qos.COMMAND)
             self.spin_until(lambda: self._command_pub.get_subscription_count() > 0, 10.0)
             self.spin_for(0.5)  # matched on this side; give the plant's reader time to match too
-        self._command_pub.publish(msg)
+        return self._command_pub
+
+    def publish_command(self, msg: WrenchStamped) -> None:
+        """Publish on the motor command topic."""
+        self.command_publisher().publish(msg)
 
     def _recorder(self, store: dict[int, float], get: Callable, topic: str) -> Callable:
         arrivals = self.arrivals.get(topic)

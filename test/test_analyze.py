@@ -7,6 +7,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 from bag_fixtures import write_log_bag
 
@@ -93,8 +94,33 @@ def test_repair_cli_then_analyze(tmp_path, drop_bag):
     _, cfg, log = drop_bag
     writer = write_log_bag(tmp_path / "open", log, cfg, flush_every=100)  # left open: 5 chunks, no footer
     p = _cli("bag", "repair", str(tmp_path / "open"))
+    assert p.returncode == 2 and "being written by a running recorder" in p.stderr  # the writer is alive
+    writer._lock.close()  # as if the recorder died: its lock is released, the file stays torn
+    p = _cli("bag", "repair", str(tmp_path / "open"))
     assert p.returncode == 0 and "4500 messages kept" in p.stdout, p.stdout + p.stderr
+    assert "the original is kept as" in p.stdout and (tmp_path / "open.orig").is_dir()
     p = _cli("bag", "info", str(tmp_path / "open"))
     assert "Messages:          4500" in p.stdout
     assert "Duration:          0.499000000s" in p.stdout
     del writer
+
+
+def test_a_bag_with_missing_samples_is_reported_and_refused_with_strict(tmp_path, drop_bag):
+    """A recorder that matched late lost the first 174 samples (the touchdown among them): analyze says how
+    many samples it used and warns, and --strict refuses; a gap inside is counted as well."""
+    import dataclasses
+
+    _, cfg, log = drop_bag
+    keep = np.r_[174:300, 301:len(log.t)]  # late start, and one sample lost inside
+    late = dataclasses.replace(log, **{f.name: getattr(log, f.name)[keep] for f in dataclasses.fields(log)})
+    write_log_bag(tmp_path / "late", late, cfg)
+    p = _cli("analyze", str(tmp_path / "late"), "--metrics-json", str(tmp_path / "m.json"))
+    assert p.returncode == 0, p.stderr
+    assert f"{len(keep)} complete samples, t = 0.174 .. 0.499 s" in p.stdout
+    assert "175 samples missing (174 missing at the start (first sample t = 0.174 s), 1 missing inside)" in p.stderr
+    doc = json.loads((tmp_path / "m.json").read_text())
+    assert doc["samples"]["missing_start"] == 174 and doc["samples"]["missing_inside"] == 1
+    p = _cli("analyze", str(tmp_path / "late"), "--strict")
+    assert p.returncode == 2 and "175 samples missing" in p.stderr and "Traceback" not in p.stderr
+    full = _cli("analyze", str(drop_bag[0]), "--strict")
+    assert full.returncode == 0 and "warning" not in full.stderr  # a complete bag passes --strict

@@ -95,8 +95,12 @@ def test_repair_after_sigkill_keeps_everything_flushed(tmp_path, run, storage):
     assert proc.returncode == -9
     with pytest.raises(BagError):
         read_run(bag)  # the provisional metadata lists no topics
-    kept, _ = repair(bag)
+    original = {f.name: f.read_bytes() for f in bag.iterdir()}
+    done = repair(bag)
+    kept = done.kept
     assert kept == 9 * 300  # 3 flushes of 100 samples, 9 topics
+    assert done.backup == tmp_path / "crashed.orig"  # the original is never destroyed
+    assert {f.name: f.read_bytes() for f in done.backup.iterdir()} == original
     got = read_run(bag)
     _, log = run
     np.testing.assert_array_equal(got.signals["z_b"], log.z_b[:300])
@@ -111,8 +115,35 @@ def test_repair_of_torn_tail_drops_only_the_partial_chunk(tmp_path, run):
     f = bag / "b.mcap"
     whole = f.read_bytes()
     f.write_bytes(whole[: len(whole) // 3])  # cut inside the first 1 MiB-or-less chunk: nothing complete
-    kept, dropped = repair(bag)
-    assert kept == 0 and dropped > 0
+    done = repair(bag)
+    assert done.kept == 0 and done.dropped_bytes > 0 and done.backup is not None
+    assert (done.backup / "b.mcap").read_bytes() == whole[: len(whole) // 3]
+
+
+@pytest.mark.parametrize("storage", ["mcap", "sqlite3"])
+def test_repair_leaves_a_healthy_bag_untouched(tmp_path, run, storage):
+    cfg, log = run
+    bag = tmp_path / "healthy"
+    write_log_bag(bag, log, cfg, storage)
+    before = {f.name: (f.stat().st_mtime_ns, f.read_bytes()) for f in bag.iterdir()}
+    done = repair(bag)
+    assert done.backup is None and done.dropped_bytes == 0 and done.kept > 0
+    assert {f.name: (f.stat().st_mtime_ns, f.read_bytes()) for f in bag.iterdir()} == before
+    assert not (tmp_path / "healthy.orig").exists()
+
+
+def test_repair_refuses_a_bag_that_is_being_written(tmp_path):
+    from hopper_sim.bag.writer import LOCK_FILE, BagWriter
+
+    writer = BagWriter(tmp_path / "live")
+    try:
+        assert (tmp_path / "live" / LOCK_FILE).exists()
+        with pytest.raises(BagError, match=r"being written by a running recorder \(pid \d+\)"):
+            repair(tmp_path / "live")
+    finally:
+        writer.close()
+    assert not (tmp_path / "live" / LOCK_FILE).exists()  # released at close: repair may run now
+    assert repair(tmp_path / "live").backup is None  # an empty, closed bag is healthy
 
 
 def test_bad_inputs_are_one_line_errors(tmp_path, run):

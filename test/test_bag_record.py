@@ -89,7 +89,9 @@ def test_sigkill_then_repair_keeps_the_flushed_prefix(node_set, tmp_path):
     time.sleep(0.5)  # > 2 flush periods after at least 0.3 s of samples
     node_set.signal("recorder", signal.SIGKILL)
     assert node_set.wait("recorder", 10) == -signal.SIGKILL
-    kept, _ = repair(tmp_path / "bag")
+    done = repair(tmp_path / "bag")
+    kept = done.kept
+    assert done.backup is not None and done.backup.is_dir()  # the killed original is kept
     run = read_run(tmp_path / "bag")
     m = len(run.signals["t"])
     assert kept > 0 and m >= 300

@@ -38,8 +38,8 @@ from hopper_msgs.ros.conversions import (
     wrench,
 )
 from hopper_msgs.ros.params import declare_and_read, watch_groups
-from hopper_msgs.ros.peers import join_run
-from hopper_msgs.ros.runtime import run_node
+from hopper_msgs.ros.peers import HOW_TO_SEPARATE, join_run
+from hopper_msgs.ros.runtime import EXIT_FAILED, NodeFinished, run_node
 from hopper_msgs.types import ControlOutput, RobotState, ToeReference
 
 from ..controller import ControllerConfig, HopperController
@@ -112,6 +112,10 @@ class ControllerNode(Node):
 
     def _on_state(self, slot: int, msg) -> None:
         ns = stamp_ns(msg.header.stamp)
+        if ns < self.last_ns and self.lockstep:
+            # One writer delivers in order, so a lockstep sample older than the one answered is another plant
+            # (or a restarted one): answering it would mix two runs' data.
+            self._time_went_back(ns)
         if not self.lockstep and ns <= self.last_ns:
             return  # realtime: a sample older than the one already answered
         row = self.states.put(ns, slot, msg)
@@ -146,6 +150,15 @@ class ControllerNode(Node):
         self._compute(state_from_messages(*srow), reference_from_messages(*rrow), ns)
         self.states.drop_before(ns)
         self.refs.drop_before(ns)
+
+    def _time_went_back(self, ns: int) -> None:
+        reason = (
+            f"lockstep state stamped {ns * 1e-9:.6f} s after the sample of {self.last_ns * 1e-9:.6f} s was answered:"
+            f" a second plant (or a restarted one) publishes on these topics; {HOW_TO_SEPARATE}"
+            " (a restarted plant needs a restarted controller)"
+        )
+        self.get_logger().error(reason)
+        raise NodeFinished(EXIT_FAILED, reason)
 
     def _tick(self) -> None:
         """Realtime: step once per new state sample, with the newest reference."""

@@ -24,8 +24,8 @@ from hopper_msgs.ros import qos
 from hopper_msgs.ros.clock import follow_plant_clock
 from hopper_msgs.ros.conversions import from_stamp, reference_messages
 from hopper_msgs.ros.params import declare_and_read, watch_groups
-from hopper_msgs.ros.peers import join_run
-from hopper_msgs.ros.runtime import run_node
+from hopper_msgs.ros.peers import HOW_TO_SEPARATE, join_run
+from hopper_msgs.ros.runtime import EXIT_FAILED, NodeFinished, run_node
 
 from ..params import ReferenceParams
 from ..reference import toe_reference
@@ -45,6 +45,7 @@ class ReferenceNode(Node):
         self._pose_pub = self.create_publisher(PoseStamped, c.REFERENCE_POSE, qos.SENSOR)
         self._twist_pub = self.create_publisher(TwistStamped, c.REFERENCE_TWIST, qos.SENSOR)
         mode = values["node"].mode
+        self._last_clock = float("-inf")
         follow_plant_clock(self, always=mode == "lockstep")
         if mode == "lockstep":
             self.create_subscription(ClockMsg, c.CLOCK, self._on_clock, qos.CLOCK)
@@ -64,7 +65,13 @@ class ReferenceNode(Node):
         self._twist_pub.publish(twist)
 
     def _on_clock(self, msg: ClockMsg) -> None:
-        self.publish_at(from_stamp(msg.clock))
+        t = from_stamp(msg.clock)
+        if t < self._last_clock:  # one writer delivers in order: this is a second (or restarted) plant
+            reason = f"/clock went back from {self._last_clock:.6f} s to {t:.6f} s: {HOW_TO_SEPARATE}"
+            self.get_logger().error(reason)
+            raise NodeFinished(EXIT_FAILED, reason)
+        self._last_clock = t
+        self.publish_at(t)
 
     def _tick(self) -> None:
         self.publish_at(self.get_clock().now().nanoseconds * 1e-9)

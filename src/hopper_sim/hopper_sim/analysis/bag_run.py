@@ -6,9 +6,23 @@ from typing import Any
 
 import numpy as np
 
+from ..bag.gaps import Gaps, grid_gaps
 from ..bag.reader import BagRun
 from ..closed_loop import RunLog
 from ..config import SCHEMA, RunConfig
+
+SIMULATED_TIME_LIMIT_S = 1e6
+"""Stamps below this are the plant's simulated time (it starts at 0); above, the system clock."""
+
+
+def sample_gaps(run: BagRun, cfg: RunConfig) -> Gaps:
+    """The complete samples of the bag on the grid k T: how many, and how many are missing (at the start
+    too, when the run is in simulated time, which starts at 0)."""
+    t = run.signals["t"]
+    if len(t) == 0:
+        return grid_gaps([], True)
+    ks = np.rint(t / cfg.timing.period).astype(np.int64)
+    return grid_gaps(ks.tolist(), from_zero=bool(t[0] < SIMULATED_TIME_LIMIT_S))
 
 
 def run_config(params: dict[str, Any]) -> tuple[RunConfig, list[str]]:

@@ -17,6 +17,7 @@ import numpy as np
 from rosbags.rosbag2 import Reader
 from rosbags.rosbag2.errors import ReaderError
 
+from . import rosbags_compat
 from .errors import BagError
 from .writer import PARAMS_KEY, TYPESTORE
 
@@ -76,7 +77,8 @@ def _short(exc: Exception) -> str:
 
 
 def custom_data(reader: Reader) -> dict[str, str]:
-    return dict(reader.storage.metadata.custom or {})  # type: ignore[attr-defined]
+    """The bag's ``metadata.yaml`` ``custom_data``."""
+    return rosbags_compat.custom_data(reader)
 
 
 def read_params(reader: Reader) -> dict[str, Any]:

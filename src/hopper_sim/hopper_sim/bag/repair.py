@@ -19,7 +19,7 @@ from rosbags.rosbag2 import Writer
 
 from . import rosbags_compat
 from .errors import BagError
-from .writer import PLUGINS, VERSION
+from .writer import PLUGINS, VERSION, bag_in_use
 
 MCAP_MAGIC = b"\x89MCAP0\r\n"
 
@@ -165,26 +165,63 @@ def _qos_text(t: RecoveredTopic, storage: str) -> list:
     return rosbags_compat.offered_qos_from_text(t.qos_yaml.decode())
 
 
-def repair(bag: str | Path) -> tuple[int, int]:
-    """Rebuild ``bag`` from what is on disk; returns (messages kept, bytes of torn tail dropped)."""
+@dataclass(frozen=True)
+class Repaired:
+    kept: int
+    """Messages in the repaired bag."""
+    dropped_bytes: int
+    """Bytes of the torn tail (unflushed when the recorder died)."""
+    backup: Path | None
+    """Where the original bag was moved (None: the bag was healthy and left untouched)."""
+
+
+def repair(bag: str | Path) -> Repaired:
+    """Rebuild ``bag`` from what is on disk, keeping the original as ``<bag>.orig[-N]`` beside it.
+
+    Refused (:class:`BagError`) for a bag a live process is writing; a healthy bag (it opens, and its
+    metadata counts every message on disk) is left untouched."""
     bag = Path(bag)
     if not bag.is_dir():
         raise BagError(f"{bag} is not a directory (a rosbag2 bag is a directory)")
+    pid = bag_in_use(bag)
+    if pid is not None:
+        raise BagError(f"{bag} is being written by a running recorder (pid {pid}); stop it first (Ctrl-C closes it)")
     file, storage = storage_file(bag)
     rec = recover_mcap(file) if storage == "mcap" else recover_sqlite3(file)
+    if _healthy(bag, len(rec.messages)) and rec.dropped_bytes == 0:
+        return Repaired(len(rec.messages), 0, None)
     custom = _custom_data(bag)
     work = bag.parent / f".{bag.name}.repair"
     shutil.rmtree(work, ignore_errors=True)
     out = work / bag.name
+    backup = _free_name(bag.parent / f"{bag.name}.orig")
     try:
         _rewrite(out, rec, custom)
-        new_file = out / f"{bag.name}{file.suffix}"
-        file.unlink()
-        shutil.move(str(new_file), bag / new_file.name)
-        shutil.move(str(out / "metadata.yaml"), bag / "metadata.yaml")
+        bag.rename(backup)  # the original stays whole until the new bag is complete
+        out.rename(bag)
     finally:
         shutil.rmtree(work, ignore_errors=True)
-    return len(rec.messages), rec.dropped_bytes
+    return Repaired(len(rec.messages), rec.dropped_bytes, backup)
+
+
+def _free_name(path: Path) -> Path:
+    if not path.exists():
+        return path
+    n = 1
+    while path.with_name(f"{path.name}-{n}").exists():
+        n += 1
+    return path.with_name(f"{path.name}-{n}")
+
+
+def _healthy(bag: Path, on_disk: int) -> bool:
+    """The bag opens with the rosbags reader and its metadata counts the messages found on disk."""
+    from rosbags.rosbag2 import Reader
+
+    try:
+        with Reader(bag) as reader:
+            return reader.message_count == on_disk
+    except Exception:
+        return False
 
 
 def _rewrite(out: Path, rec: Recovered, custom: dict[str, str]) -> None:

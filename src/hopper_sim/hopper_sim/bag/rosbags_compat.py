@@ -18,7 +18,7 @@ INSTALLED = version("rosbags")
 if ".".join(INSTALLED.split(".")[:2]) not in TESTED:
     raise ImportError(
         f"rosbags {INSTALLED} is installed but hopper's bag code was tested with rosbags {', '.join(TESTED)}.x "
-        "(its writer internals: flush, counts, QoS parsing); install the version of requirements.lock"
+        "(its internals: flush, counts, custom data, QoS parsing); install the version of requirements.lock"
     )
 
 
@@ -38,6 +38,11 @@ def flush(writer: Writer, storage: str) -> None:
 def message_counts(writer: Writer) -> dict[int, int]:
     """Messages written so far, by connection id."""
     return dict(writer.counts)  # type: ignore[attr-defined]
+
+
+def custom_data(reader) -> dict[str, str]:
+    """The ``custom_data`` of an opened ``rosbags.rosbag2.Reader`` (its metadata is not public)."""
+    return dict(reader.storage.metadata.custom or {})  # type: ignore[attr-defined]
 
 
 def offered_qos_from_mcap(channel_metadata: bytes) -> list:

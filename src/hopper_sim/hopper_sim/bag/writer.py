@@ -9,8 +9,11 @@ index and ``metadata.yaml``). A provisional ``metadata.yaml`` (no messages, but 
 
 from __future__ import annotations
 
+import fcntl
+import os
 import time
 from pathlib import Path
+from typing import TextIO
 
 import yaml
 from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
@@ -48,6 +51,33 @@ def offered_qos(spec: QosSpec) -> Qos:
     )
 
 
+LOCK_FILE = ".hopper-recording.lock"
+"""Held (``flock``) by the process writing the bag, so ``hopper bag repair`` never touches a live bag."""
+
+
+def lock_bag(path: Path) -> TextIO:
+    """Create and lock ``path/LOCK_FILE`` for this process (released when it closes or dies)."""
+    fh = (path / LOCK_FILE).open("w")
+    fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    fh.write(f"{os.getpid()}\n")
+    fh.flush()
+    return fh
+
+
+def bag_in_use(path: Path) -> str | None:
+    """The PID of a live process writing the bag at ``path`` (from its lock), or None."""
+    lock = path / LOCK_FILE
+    if not lock.exists():
+        return None
+    with lock.open() as fh:
+        try:
+            fcntl.flock(fh, fcntl.LOCK_SH | fcntl.LOCK_NB)
+        except OSError:
+            return fh.read().strip() or "unknown"
+        fcntl.flock(fh, fcntl.LOCK_UN)
+    return None
+
+
 class BagWriter:
     """A rosbag2 bag being written; ``write`` takes CDR bytes as a ROS subscription delivers them."""
 
@@ -58,6 +88,7 @@ class BagWriter:
         for key, value in (custom_data or {}).items():
             self._writer.set_custom_data(key, value)
         self._writer.open()
+        self._lock = lock_bag(self.path)
         self._connections: dict[str, object] = {}
         self.written = 0
         self.flushed = 0
@@ -94,6 +125,9 @@ class BagWriter:
         if self._writer.storage is not None:
             self._writer.close()
             self.flushed = self.written
+        if not self._lock.closed:
+            (self.path / LOCK_FILE).unlink(missing_ok=True)
+            self._lock.close()
 
     def counts(self) -> dict[str, int]:
         written = rosbags_compat.message_counts(self._writer)

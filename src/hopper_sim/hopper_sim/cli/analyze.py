@@ -9,9 +9,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..analysis.bag_run import run_config, run_log
+from ..analysis.bag_run import run_config, run_log, sample_gaps
 from ..analysis.metrics import Metrics, format_table, run_metrics
 from ..bag.errors import BagError
+from ..bag.gaps import Gaps
 from ..bag.reader import BagRun, read_run
 from ..config import RunConfig
 from . import UserError
@@ -27,6 +28,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--figures", metavar="DIR", help="write Fig. 9 and Fig. 10 as PNG into DIR")
     p.add_argument(
         "--compare-offline", action="store_true", help="run the offline core with the bag's parameters and overlay it"
+    )
+    p.add_argument(
+        "--strict", action="store_true", help="refuse (exit 2) a bag with missing samples instead of warning"
     )
     p.set_defaults(func=run)
 
@@ -51,13 +55,28 @@ def load(bag: str) -> tuple[BagRun, RunConfig]:
     return run, cfg
 
 
+def check_samples(bag: BagRun, cfg: RunConfig, name: str, strict: bool) -> Gaps:
+    """Say how many samples the analysis uses; warn on missing ones (or refuse them with ``strict``)."""
+    gaps = sample_gaps(bag, cfg)
+    t = bag.signals["t"]
+    print(f"hopper analyze: {gaps.received} complete samples, t = {t[0]:.3f} .. {t[-1]:.3f} s")
+    if gaps.missing:
+        what = f"{name}: {gaps.missing} samples missing ({gaps.describe(cfg.timing.period)})"
+        if strict:
+            raise UserError(f"{what}; the metrics would describe part of the run (drop --strict to see them)")
+        print(f"hopper analyze: warning: {what}: the metrics describe only the samples present", file=sys.stderr)
+    return gaps
+
+
 def run(args: argparse.Namespace) -> int:
     bag, cfg = load(args.bag)
+    gaps = check_samples(bag, cfg, args.bag, args.strict)
     metrics = bag_metrics(bag, cfg)
     n = len(bag.signals["t"])
     title = f"hopper analyze: {args.bag}: scenario {cfg.scenario.name}, mode {cfg.controller.mode}, {n} samples"
     print(format_table(metrics, title))
     doc = metrics.to_json(cfg.as_dict())
+    doc["samples"] = gaps.as_dict()
     if args.compare_offline:
         doc["compare_offline"] = compare_offline(bag, cfg, args.figures)
     if args.metrics_json:

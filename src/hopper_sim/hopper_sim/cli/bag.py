@@ -86,6 +86,10 @@ def _info(args: argparse.Namespace) -> int:
 def _repair(args: argparse.Namespace) -> int:
     from ..bag.repair import repair
 
-    kept, dropped = repair(args.bag)
-    print(f"repaired {args.bag}: {kept} messages kept, {dropped} bytes of unflushed tail dropped")
+    done = repair(args.bag)
+    if done.backup is None:
+        print(f"{args.bag} is healthy ({done.kept} messages, metadata complete): left untouched")
+        return 0
+    print(f"repaired {args.bag}: {done.kept} messages kept, {done.dropped_bytes} bytes of unflushed tail dropped;"
+          f" the original is kept as {done.backup}")
     return 0

@@ -34,7 +34,7 @@ from hopper_msgs.params import NodeParams, ScenarioParams, TimingParams
 from hopper_msgs.ros import qos
 from hopper_msgs.ros.conversions import from_stamp, stamp_ns, state_messages, to_stamp, wrench
 from hopper_msgs.ros.params import declare_and_read
-from hopper_msgs.ros.peers import join_run
+from hopper_msgs.ros.peers import HOW_TO_SEPARATE, join_run
 from hopper_msgs.ros.runtime import EXIT_FAILED, NodeFinished, run_node
 
 from ..config import RunConfig
@@ -49,6 +49,8 @@ GROUPS = (TimingParams, ScenarioParams, SimParams, RobotParams, ReferenceParams,
 LINGER_S = 0.5
 """Lockstep: wall seconds the finished plant keeps spinning so the last messages are delivered."""
 WARN_THROTTLE_S = 1.0
+STALL_WARN_S = 5.0
+"""Lockstep: wall seconds without the awaited command before the plant says so (then every few seconds)."""
 SEPARATE_RUNS = (
     "Two runs on one ROS_DOMAIN_ID and namespace mix their data: give each its own ROS_DOMAIN_ID, or its own"
     " namespace (--ros-args -r __ns:=/hopper2)."
@@ -196,6 +198,12 @@ class PlantNode(Node):
         elif not self._finished and time.monotonic() - self._published_at >= self.cfg.node.resend_period:
             self._publish_state()
             self._published_at = time.monotonic()
+            waiting = self._published_at - self._accepted_at
+            if waiting >= STALL_WARN_S and self._warn("stall", self._published_at):
+                self.get_logger().warning(
+                    f"no command for sample {self._k} (t = {self.state.t:.6f} s) for {waiting:.0f} s; publishers of "
+                    f"{self.sources.topic}: {', '.join(self.sources.publishers()) or 'none'}"
+                )
 
     def _start_when_controlled(self) -> None:
         """Lockstep: publish sample 0 one resend period after every state topic has matched all the
@@ -205,10 +213,18 @@ class PlantNode(Node):
         The settling period lets the other endpoints of the same participants match too.
         """
         now = time.monotonic()
-        matched = min(pub.get_subscription_count() for pub in self._state_pubs)
-        discovered = max(len(self.get_subscriptions_info_by_topic(pub.topic_name)) for pub in self._state_pubs)
+        least = self.cfg.node.min_subscribers
+        counts = [(pub.get_subscription_count(), len(self.get_subscriptions_info_by_topic(pub.topic_name)))
+                  for pub in self._state_pubs]
+        ready = all(matched >= max(least, discovered) for matched, discovered in counts)
+        matched = min(m for m, _ in counts)
         commanded = self.count_publishers(self.resolve_topic_name(c.MOTOR_COMMAND)) > 0
-        if matched < max(self.cfg.node.min_subscribers, discovered) or not commanded:
+        plants = self.get_publishers_info_by_topic(self.resolve_topic_name(c.PLANT_PARAMETERS))
+        if len(plants) > 1:  # another plant is (or just was) on these topics: wait until this run is alone
+            if self._warn("another plant", now):
+                self.get_logger().warning(f"waiting: {len(plants)} plants publish on these topics; {HOW_TO_SEPARATE}")
+            ready = False
+        if not ready or not commanded:
             self._controller_seen = None
         elif self._controller_seen is None:
             self._controller_seen = now
