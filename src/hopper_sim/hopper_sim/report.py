@@ -28,6 +28,7 @@ import numpy as np
 from hopper_controller.controller import HopperController
 from hopper_msgs.types import RobotState, ToeReference
 
+from .bondgraph.report import bondgraph_blocks, bondgraph_figures
 from .closed_loop import RunLog, simulate
 from .config import RunConfig, load_config
 from .metrics import CONTACT_TOL_M, controlled_window, run_metrics
@@ -463,6 +464,7 @@ def generate_blocks(cfg: RunConfig | None = None) -> dict[str, str]:
     blocks: dict[str, str] = {}
     for section in SECTIONS:
         blocks.update(section(cfg))
+    blocks.update(bondgraph_blocks(cfg))  # the paper's bond graphs (hopper_sim.bondgraph)
     return blocks
 
 
@@ -550,6 +552,7 @@ def write_figures(cfg: RunConfig | None = None, out: Path = FIGURES, h: float = 
     ax.set(xlabel="time (s)", ylabel="ground force (N)", title="Periodic hopping (Eq. 26, A = 0.2 m)")
     ax.legend(fontsize=8)
     paths.append(_save(fig, out / "hop_gif.png"))
+    paths += bondgraph_figures(out)
     return paths
 
 

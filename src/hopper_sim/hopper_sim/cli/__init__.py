@@ -14,7 +14,7 @@ import sys
 
 from hopper_msgs.params import ParamError
 
-VERBS = ("sim", "run", "launch", "report", "bag", "analyze", "demo")
+VERBS = ("sim", "run", "launch", "report", "bag", "analyze", "demo", "bondgraph")
 """Verb modules, in the order ``hopper --help`` lists them."""
 
 
