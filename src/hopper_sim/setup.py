@@ -19,6 +19,7 @@ setup(
     name=PACKAGE,
     version="0.1.0",
     packages=find_packages(exclude=["test"]),
+    package_data={"hopper_sim.bondgraph": ["graphs/*.yaml"]},  # the paper's bond graphs (Fig. 3, 6, 8)
     data_files=[
         ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
         (f"share/{PACKAGE}", ["package.xml"]),
@@ -27,7 +28,7 @@ setup(
         (f"share/{PACKAGE}/launch", [str(p.relative_to(HERE)) for p in sorted(HERE.glob("launch/*.py"))]),
         (f"lib/{PACKAGE}", [str(p.relative_to(HERE)) for p in sorted(HERE.glob("scripts/*"))]),
     ],
-    install_requires=["hopper_msgs", "hopper_controller", "numpy", "scipy", "matplotlib", "rosbags"],
+    install_requires=["hopper_msgs", "hopper_controller", "numpy", "scipy", "matplotlib", "rosbags", "sympy"],
     zip_safe=True,
     maintainer="hopper maintainers",
     maintainer_email="hopper@example.org",

@@ -220,11 +220,13 @@ def simulate(eqs: StateEquations, values: dict[str, float], x0: list[float], dur
                         events=events or None, rtol=rtol, atol=atol, max_step=max(dt, 1e-6) * 10)
         if not sol.success:
             raise RuntimeError(f"integration failed at t = {sol.t[-1] if sol.t.size else t0:g}: {sol.message}")
-        for j in range(sol.t.size):
-            xs = sol.y[:, j]
+        ts = np.asarray(sol.t, dtype=float)  # a list when no sample lies before the first event
+        ys = np.asarray(sol.y, dtype=float).reshape(len(x), ts.size)
+        for j in range(ts.size):
+            xs = ys[:, j]
             rows.append(xs)
-            out_rows.append({name: float(fn(sol.t[j], *xs)) for name, fn in o.items()})
-        k += sol.t.size
+            out_rows.append({name: float(fn(ts[j], *xs)) for name, fn in o.items()})
+        k += ts.size
         if sol.status != 1:
             break
         fired = [i for i, te in enumerate(sol.t_events) if te.size]
