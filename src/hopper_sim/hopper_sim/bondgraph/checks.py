@@ -305,15 +305,15 @@ def check_hopper(cfg=None, graph: Graph | None = None, duration: float = HOP_DUR
     cfg = _cfg(cfg)
     graph = read_graph(graph_path("fig6_hopper")) if graph is None else graph
     eqs = derive(graph)
-    items = hopper_symbolic(eqs, cfg)
     r, g = cfg.robot, cfg.scenario.g
+    if r.contact_law != "paper":
+        item = Item(f"robot.contact_law is {r.contact_law!r}: the graph has the paper's swi law (Eq. 7-8) only", False)
+        return CheckResult("hopper", "Fig. 6 hopper vs Eq. 11-12 and hopper_sim.plant", [item])
+    items = hopper_symbolic(eqs, cfg)
     toe_f, body_f = core_external_forces(cfg)
     ok_ext = math.isclose(toe_f, 13.0 - r.m_t * g, rel_tol=1e-9) and math.isclose(body_f, -13.0 - r.m_b * g,
                                                                                   rel_tol=1e-9)
     items.append(Item("core plant: +F_m - m_t g on the toe, -F_m - m_b g on the body (one free step)", ok_ext))
-    if r.contact_law != "paper":
-        items.append(Item("trajectory: robot.contact_law must be 'paper' (the graph's swi law)", False))
-        return CheckResult("hopper", "Fig. 6 hopper vs Eq. 11-12 and hopper_sim.plant", items)
     log = simulate(cfg, duration)
     errs = drive_hopper(eqs, values_for(graph, cfg), log, r, cfg.sim.substeps)
     worst = errs.max(axis=0)
