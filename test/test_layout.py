@@ -43,6 +43,7 @@ ROS_FREE = (
     "hopper_controller.params",
     "hopper_controller.reference",
     "hopper_sim.physics",
+    "hopper_sim.bondgraph",
     "hopper_sim.analysis",
     "hopper_sim.bag",
     "hopper_sim.report",

@@ -15,6 +15,7 @@ import numpy as np
 
 from ..analysis.landings import LandingCheck, check_landing, limits, predict_drop
 from ..analysis.metrics import run_metrics
+from ..bondgraph.report import bondgraph_blocks
 from ..closed_loop import RunLog
 from ..config import RunConfig
 from .markdown import _n, _table, _yes
@@ -272,4 +273,5 @@ def generate_blocks(cfg: RunConfig | None = None) -> dict[str, str]:
     blocks: dict[str, str] = {}
     for section in SECTIONS:
         blocks.update(section(cfg))
+    blocks.update(bondgraph_blocks(cfg))  # the paper's bond graphs (hopper_sim.bondgraph)
     return blocks

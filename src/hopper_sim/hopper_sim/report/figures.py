@@ -184,4 +184,7 @@ def report_figures(cfg: RunConfig | None = None, out: Path | None = None, h: flo
     ax.set(xlabel="time (s)", ylabel="ground force (N)", title="Periodic hopping (Eq. 26, A = 0.2 m)")
     ax.legend(fontsize=8)
     paths.append(_save(fig, out, "hop_gif.png", dpi="figure"))
+    from ..bondgraph.report import bondgraph_figures
+
+    paths += bondgraph_figures(out)
     return paths
