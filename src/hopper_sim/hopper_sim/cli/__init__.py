@@ -1,4 +1,4 @@
-"""The ``hopper`` command: one verb per job (sim, run, launch, bag, analyze, demo).
+"""The ``hopper`` command: one verb per job (sim, sweep, run, launch, bag, analyze, demo).
 
 Each verb is a module of this package with ``register(subparsers)``, which adds its parser and sets
 ``func`` to a callable taking the parsed arguments and returning an exit code. Errors the user can
@@ -14,7 +14,7 @@ import sys
 
 from hopper_msgs.params import ParamError
 
-VERBS = ("sim", "run", "launch", "report", "bag", "analyze", "demo")
+VERBS = ("sim", "sweep", "run", "launch", "report", "bag", "analyze", "demo")
 """Verb modules, in the order ``hopper --help`` lists them."""
 
 
