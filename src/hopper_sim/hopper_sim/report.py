@@ -20,7 +20,7 @@ from __future__ import annotations
 import math
 import re
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 
 import numpy as np
@@ -58,21 +58,23 @@ def run(cfg: RunConfig, **values: object) -> tuple[RunConfig, RunLog]:
     return cfg, simulate(cfg)
 
 
+def drop_values(cfg: RunConfig, h: float, mode: str, delay: int = 0, rate: float = 1000.0, **values: object):
+    """The parameters of :func:`drop` (dotted names)."""
+    duration = math.sqrt(2.0 * h / cfg.scenario.g) + 0.8
+    return {
+        "scenario.name": "drop",
+        "scenario.drop_height": h,
+        "controller.mode": mode,
+        "timing.command_delay_samples": delay,
+        "timing.control_rate_hz": rate,
+        "sim.duration": duration,
+        **values,
+    }
+
+
 def drop(cfg: RunConfig, h: float, mode: str, delay: int = 0, rate: float = 1000.0, **values: object):
     """A drop from toe height ``h``, long enough for the landing to end (touchdown + 0.8 s)."""
-    duration = math.sqrt(2.0 * h / cfg.scenario.g) + 0.8
-    return run(
-        cfg,
-        **{
-            "scenario.name": "drop",
-            "scenario.drop_height": h,
-            "controller.mode": mode,
-            "timing.command_delay_samples": delay,
-            "timing.control_rate_hz": rate,
-            "sim.duration": duration,
-            **values,
-        },
-    )
+    return run(cfg, **drop_values(cfg, h, mode, delay, rate, **values))
 
 
 def limits(cfg: RunConfig) -> tuple[float, float, float]:
@@ -427,12 +429,28 @@ def force_limit_table(cfg: RunConfig) -> dict[str, str]:
     return {"force_limit": _table(["drop h m", "delay", "mode", *CHECK_HEADER], rows)}
 
 
+CHECK_COLUMNS = tuple(f"check.{f.name}" for f in fields(LandingCheck))
+
+
+def landing_check_columns(log: RunLog, cfg: RunConfig) -> dict:
+    """:func:`check_landing` as study columns (``extra`` of :func:`hopper_sim.sweep.run_study`)."""
+    return {f"check.{k}": v for k, v in asdict(check_landing(log, cfg)).items()}
+
+
 def feasibility_table(cfg: RunConfig, h: float = 0.08) -> dict[str, str]:
-    """The force-limiting mode across F_lim at one height: where physics allows it and where not."""
+    """The force-limiting mode across F_lim at one height: where physics allows it and where not
+    (a one-axis study of the sweep engine)."""
+    from .sweep import Axis, StudySpec, run_study
+
+    base = cfg.with_values(drop_values(cfg, h, "force_limit", delay=1))
+    spec = StudySpec(base.as_dict(), (Axis("alpha.f_lim", FEASIBILITY_F_LIM),), extra_columns=CHECK_COLUMNS)
     rows = []
-    for f_lim in FEASIBILITY_F_LIM:
+    for row in run_study(spec, jobs=1, extra=landing_check_columns, progress=False).rows:
+        if row["status"] != "ok":
+            raise RuntimeError(f"feasibility run alpha.f_lim={row['alpha.f_lim']}: {row['error']}")
+        f_lim = row["alpha.f_lim"]
         p = predict_drop(cfg, h, f_lim)
-        c, log = drop(cfg, h, "force_limit", delay=1, **{"alpha.f_lim": f_lim})
+        c = LandingCheck(**{name.removeprefix("check."): row[name] for name in CHECK_COLUMNS})
         rows.append(
             [
                 f"{f_lim:.0f}",
@@ -440,7 +458,7 @@ def feasibility_table(cfg: RunConfig, h: float = 0.08) -> dict[str, str]:
                 _n(p.stroke_needed_m if math.isfinite(p.stroke_needed_m) else None, 3),
                 f"{p.stroke_available_m:.3f}",
                 _n(p.stop_time_s if math.isfinite(p.stop_time_s) else None, 3),
-                *_check_row(check_landing(log, c), f_lim),
+                *_check_row(c, f_lim),
             ]
         )
     header = ["F_lim N", "R_g v_td N", "stroke needed m", "available m", "predicted stop s", *CHECK_HEADER]
