@@ -86,22 +86,21 @@ def _heat_map(rows, spec, ax_x, ax_y, col, label, how, out: Path) -> Path:
     fig, ax = plt.subplots(figsize=(7.5, 5.5), dpi=100)
     finite = grid[np.isfinite(grid)]
     if col == "limiter_hit":
-        cmap = ListedColormap(["#a6d96a", "#d7191c"])
+        cmap = ListedColormap(["#a6d96a", "#d7191c"]).with_extremes(bad="0.8")
         mesh = ax.pcolormesh(xs, ys, np.ma.masked_invalid(grid), cmap=cmap, vmin=0, vmax=1, shading="nearest")
         bar = fig.colorbar(mesh, ax=ax, ticks=[0.25, 0.75])
         bar.ax.set_yticklabels(["no", "yes"])
     elif col == "force_ratio":
         lo = min(float(finite.min()) if finite.size else 0.9, 0.95)
         hi = max(float(finite.max()) if finite.size else 1.1, 1.05)
-        cmap = plt.get_cmap("RdYlGn_r").copy()
+        cmap = plt.get_cmap("RdYlGn_r").with_extremes(bad="0.8")
         mesh = ax.pcolormesh(xs, ys, np.ma.masked_invalid(grid), cmap=cmap, norm=TwoSlopeNorm(1.0, lo, hi),
                              shading="nearest")
         fig.colorbar(mesh, ax=ax, label=label)
     else:
-        cmap = plt.get_cmap("viridis").copy()
+        cmap = plt.get_cmap("viridis").with_extremes(bad="0.8")
         mesh = ax.pcolormesh(xs, ys, np.ma.masked_invalid(grid), cmap=cmap, shading="nearest")
         fig.colorbar(mesh, ax=ax, label=label)
-    cmap.set_bad("0.8")
     if grid.size <= 225 and col != "limiter_hit":
         for j, y in enumerate(ys):
             for i, x in enumerate(xs):

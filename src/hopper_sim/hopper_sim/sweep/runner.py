@@ -91,7 +91,9 @@ class Task:
     extra: Extra | None = None
 
 
-def _row(index: int, values: Mapping[str, Any], status: str, error: str = "", **cols: Any) -> dict[str, Any]:
+def _row(
+    index: int, values: Mapping[str, Any], status: str, error: str | None = None, **cols: Any
+) -> dict[str, Any]:
     return {"run": index, **values, "status": status, "error": error, **cols}
 
 

@@ -30,10 +30,10 @@ def spec_path(table: Path) -> Path:
 
 def check_output(table: Path) -> None:
     """The table's folder must exist, the path must not be a folder, and both files must be writable."""
-    if table.suffix.lower() != ".csv":
-        raise SweepError(f"{table}: the table must be a .csv file")
     if table.is_dir():
         raise SweepError(f"{table} is a directory; give the table's file name (e.g. {table / 'study.csv'})")
+    if table.suffix.lower() != ".csv":
+        raise SweepError(f"{table}: the table must be a .csv file")
     parent = table.parent
     if not parent.is_dir():
         raise SweepError(f"{table}: folder {parent} does not exist")
@@ -109,10 +109,13 @@ class Table:
                 done = self._read_rows()
         elif self.path.exists() and self.path.stat().st_size > 0:
             raise SweepError(f"{self.path} exists without its spec {sp.name}; use another table path")
-        else:
-            sp.write_text(json.dumps(doc, indent=1) + "\n")
         new = not self.path.exists() or self.path.stat().st_size == 0
-        self._file = open(self.path, "a", newline="")  # noqa: SIM115 (kept open for the study)
+        try:
+            if not sp.exists():
+                sp.write_text(json.dumps(doc, indent=1) + "\n")
+            self._file = open(self.path, "a", newline="")  # noqa: SIM115 (kept open for the study)
+        except OSError as exc:
+            raise SweepError(f"cannot write {exc.filename or self.path}: {exc.strerror}") from None
         self._writer = csv.DictWriter(self._file, self.columns, lineterminator="\n")
         if new:
             self._writer.writeheader()
