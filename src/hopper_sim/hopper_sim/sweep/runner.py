@@ -201,7 +201,7 @@ def dask_cluster(
     cluster = None
     if address == "local":
         cluster = LocalCluster(
-            n_workers=jobs, threads_per_worker=1, processes=processes, host="127.0.0.1",
+            n_workers=jobs, threads_per_worker=1, processes=processes, protocol="tcp://", host="127.0.0.1",
             dashboard_address=None, silence_logs=40,
         )
         client = Client(cluster)
