@@ -20,13 +20,13 @@ from hopper_sim.sweep import build_spec, read_table, run_study
 def spec():
     base = load_config(None, ["scenario.name=drop", "sim.duration=0.3", "timing.command_delay_samples=1"])
     return build_spec(base, ["controller.mode=paper,force_limit", "alpha.f_lim=40,90", "robot.z_bls=0.2,1.6"],
-                      "lhs:2", ["scenario.drop_height=0.03:0.3"], seed=3)
+                      "lhs:4", ["scenario.drop_height=0.03:0.3"], seed=3)
 
 
 @pytest.fixture(scope="module")
 def sequential_rows(spec):
-    rows = run_study(spec, jobs=1, progress=False).rows
-    assert len(rows) == 16 and sum(r["status"] == "error" for r in rows) == 8  # z_bls = 1.6 is invalid
+    rows = run_study(spec, jobs=1, progress=False).rows  # one batch: 16 valid runs, the batched engine
+    assert len(rows) == 32 and sum(r["status"] == "error" for r in rows) == 16  # z_bls = 1.6 is invalid
     return rows
 
 
@@ -44,18 +44,18 @@ def dask_address():
 
 
 def test_process_pool_equals_sequential(spec, sequential_rows, tmp_path):
-    res = run_study(spec, tmp_path / "pool.csv", jobs=2, batch=3, progress=False)
+    res = run_study(spec, tmp_path / "pool.csv", jobs=2, batch=5, progress=False)  # small: reference core
     assert res.rows == sequential_rows
     assert read_table(tmp_path / "pool.csv") == sequential_rows
 
 
 def test_dask_cluster_equals_sequential(spec, sequential_rows, dask_address):
     assert dask_address.startswith("tcp://127.0.0.1:")
-    assert run_study(spec, dask=dask_address, batch=3, progress=False).rows == sequential_rows
+    assert run_study(spec, dask=dask_address, batch=7, progress=False).rows == sequential_rows
 
 
 def test_dask_local_cluster_equals_sequential(spec, sequential_rows):
-    rows = run_study(spec, dask="local", dask_processes=False, jobs=2, batch=5, progress=False).rows
+    rows = run_study(spec, dask="local", dask_processes=False, jobs=2, batch=32, progress=False).rows  # batched
     assert rows == sequential_rows
 
 

@@ -55,6 +55,9 @@ controlled landing force / alpha.f_lim (``landing_force_max_N`` for a drop, else
 SAMPLE_BUDGET = 1_000_000
 """Control samples per batch (each is 13 float64 signals): bounds a worker's memory (~0.2 GB)."""
 MAX_BATCH = 1000
+MIN_BATCH = 12
+"""Fewer runs of one batch key than this go to the reference core: for a handful of runs numpy's
+per-call overhead makes the batched engine slower (one run: ~60 ms against ~4 ms; bench/sweep.py)."""
 
 Extra = Callable[[RunLog, RunConfig], Mapping[str, Any]]
 """Optional per-run function of :func:`run_study`: more columns from the run's log and config."""
@@ -143,9 +146,10 @@ def evaluate(task: Task) -> list[dict[str, Any]]:
 
 
 def _simulate_group(cfgs: list[RunConfig], engine: str) -> list[RunLog | Exception]:
-    """Logs of runs with one batch key: batched, or run by run by the reference core (also when the
-    batch raises, so that one bad run does not take the others with it)."""
-    if engine == "batch":
+    """Logs of runs with one batch key: batched, or run by run by the reference core (fewer than
+    MIN_BATCH runs, ``engine='reference'``, or when the batch raises, so that one bad run does not take
+    the others with it)."""
+    if engine == "batch" and len(cfgs) >= MIN_BATCH:
         try:
             return list(batch_engine.simulate_batch(cfgs))
         except Exception:  # fall back to the reference core run by run, which reports per run
