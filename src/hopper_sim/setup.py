@@ -27,7 +27,7 @@ setup(
         (f"share/{PACKAGE}/launch", [str(p.relative_to(HERE)) for p in sorted(HERE.glob("launch/*.py"))]),
         (f"lib/{PACKAGE}", [str(p.relative_to(HERE)) for p in sorted(HERE.glob("scripts/*"))]),
     ],
-    install_requires=["hopper_msgs", "hopper_controller", "numpy", "scipy", "matplotlib", "rosbags"],
+    install_requires=["hopper_msgs", "hopper_controller", "numpy", "scipy", "matplotlib", "rosbags", "tqdm"],
     zip_safe=True,
     maintainer="hopper maintainers",
     maintainer_email="hopper@example.org",

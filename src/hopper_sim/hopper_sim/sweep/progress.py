@@ -20,8 +20,10 @@ class Progress:
         self._initial = initial
         self._next_mark = 0.25
         if self.enabled and _is_tty(self.stream):
-            from tqdm import tqdm
-
+            try:
+                from tqdm import tqdm
+            except ImportError:  # an installation without tqdm: the plain lines
+                return
             self._bar = tqdm(total=total, initial=initial, unit="run", file=self.stream, dynamic_ncols=True,
                              smoothing=0.1, desc="sweep")
 
