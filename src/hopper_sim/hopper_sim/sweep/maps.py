@@ -128,6 +128,8 @@ def _axis(ax, which: str, axis, labels, coords) -> None:
 
 def _boundaries(ax, spec: StudySpec, nx: str, ny: str, xs: np.ndarray, ys: np.ndarray) -> None:
     """The touchdown floor and the stroke limit of a drop, where they cross the map."""
+    from matplotlib.lines import Line2D
+
     base = dict(spec.base)
     if base.get("scenario.name") != "drop" or "scenario.name" in spec.names():
         return
@@ -156,8 +158,8 @@ def _boundaries(ax, spec: StudySpec, nx: str, ny: str, xs: np.ndarray, ys: np.nd
     handles = []
     for field, label, color, style in curves:
         if np.nanmin(field) < 0.0 < np.nanmax(field):
-            cs = ax.contour(gx, gy, field, levels=[0.0], colors=color, linestyles=style, linewidths=1.8)
-            handles.append((cs.legend_elements()[0][0], label))
+            ax.contour(gx, gy, field, levels=[0.0], colors=color, linestyles=style, linewidths=1.8)
+            handles.append((Line2D([], [], color=color, linestyle=style, linewidth=1.8), label))
     if handles:
         ax.legend([h for h, _ in handles], [lbl for _, lbl in handles], fontsize=8, loc="best", framealpha=0.85)
 
