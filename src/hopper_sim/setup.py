@@ -27,7 +27,9 @@ setup(
         (f"share/{PACKAGE}/config", ["config/hopper.yaml"]),
         (f"share/{PACKAGE}/launch", [str(p.relative_to(HERE)) for p in sorted(HERE.glob("launch/*.py"))]),
     ],
-    install_requires=["hopper_msgs", "hopper_controller", "numpy", "scipy", "matplotlib", "rosbags", "sympy"],
+    install_requires=[
+        "hopper_msgs", "hopper_controller", "numpy", "scipy", "matplotlib", "rosbags", "sympy", "tqdm",
+    ],
     zip_safe=True,
     maintainer="hopper maintainers",
     maintainer_email="hopper@example.org",

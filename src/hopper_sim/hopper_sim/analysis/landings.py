@@ -12,7 +12,7 @@ Closed forms (robot of mass M = m_b + m_t released at rest from toe height h):
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass, fields
 
 import numpy as np
 
@@ -117,6 +117,15 @@ def check_landing(log: RunLog, cfg: RunConfig) -> LandingCheck:
         limiter_hit=hit,
         at_rest=bool(rest and not hit),
     )
+
+
+CHECK_COLUMNS = tuple(f"check.{f.name}" for f in fields(LandingCheck))
+"""Study columns of :func:`landing_check_columns`."""
+
+
+def landing_check_columns(log: RunLog, cfg: RunConfig) -> dict:
+    """:func:`check_landing` as study columns (``extra`` of :func:`hopper_sim.sweep.run_study`)."""
+    return {f"check.{k}": v for k, v in asdict(check_landing(log, cfg)).items()}
 
 
 def force_limit_extra(log: RunLog, cfg: RunConfig) -> dict:

@@ -13,13 +13,13 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ..analysis.landings import LandingCheck, check_landing, limits, predict_drop
+from ..analysis.landings import CHECK_COLUMNS, LandingCheck, check_landing, landing_check_columns, limits, predict_drop
 from ..analysis.metrics import run_metrics
 from ..bondgraph.report import bondgraph_blocks
 from ..closed_loop import RunLog
 from ..config import RunConfig
 from .markdown import _n, _table, _yes
-from .runs import base_config, drop, run
+from .runs import base_config, drop, drop_values, run
 
 CONTINUOUS_RATE_HZ = 1e5
 """Control rate of the 'continuous' proxy for claim (4)."""
@@ -238,11 +238,19 @@ def force_limit_table(cfg: RunConfig) -> dict[str, str]:
 
 
 def feasibility_table(cfg: RunConfig, h: float = 0.08) -> dict[str, str]:
-    """The force-limiting mode across F_lim at one height: where physics allows it and where not."""
+    """The force-limiting mode across F_lim at one height: where physics allows it and where not
+    (a one-axis study of the sweep engine)."""
+    from ..sweep import Axis, StudySpec, run_study
+
+    base = cfg.with_values(drop_values(cfg, h, "force_limit", delay=1))
+    spec = StudySpec(base.as_dict(), (Axis("alpha.f_lim", FEASIBILITY_F_LIM),), extra_columns=CHECK_COLUMNS)
     rows = []
-    for f_lim in FEASIBILITY_F_LIM:
+    for row in run_study(spec, jobs=1, extra=landing_check_columns, progress=False).rows:
+        if row["status"] != "ok":
+            raise RuntimeError(f"feasibility run alpha.f_lim={row['alpha.f_lim']}: {row['error']}")
+        f_lim = row["alpha.f_lim"]
         p = predict_drop(cfg, h, f_lim)
-        c, log = drop(cfg, h, "force_limit", delay=1, **{"alpha.f_lim": f_lim})
+        c = LandingCheck(**{name.removeprefix("check."): row[name] for name in CHECK_COLUMNS})
         rows.append(
             [
                 f"{f_lim:.0f}",
@@ -250,7 +258,7 @@ def feasibility_table(cfg: RunConfig, h: float = 0.08) -> dict[str, str]:
                 _n(p.stroke_needed_m if math.isfinite(p.stroke_needed_m) else None, 3),
                 f"{p.stroke_available_m:.3f}",
                 _n(p.stop_time_s if math.isfinite(p.stop_time_s) else None, 3),
-                *_check_row(check_landing(log, c), f_lim),
+                *_check_row(c, f_lim),
             ]
         )
     header = ["F_lim N", "R_g v_td N", "stroke needed m", "available m", "predicted stop s", *CHECK_HEADER]

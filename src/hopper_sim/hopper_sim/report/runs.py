@@ -25,21 +25,23 @@ def run(cfg: RunConfig, **values: object) -> tuple[RunConfig, RunLog]:
     return cfg, simulate(cfg)
 
 
+def drop_values(cfg: RunConfig, h: float, mode: str, delay: int = 0, rate: float = 1000.0, **values: object):
+    """The parameters of :func:`drop` (dotted names)."""
+    duration = math.sqrt(2.0 * h / cfg.scenario.g) + 0.8
+    return {
+        "scenario.name": "drop",
+        "scenario.drop_height": h,
+        "controller.mode": mode,
+        "timing.command_delay_samples": delay,
+        "timing.control_rate_hz": rate,
+        "sim.duration": duration,
+        **values,
+    }
+
+
 def drop(cfg: RunConfig, h: float, mode: str, delay: int = 0, rate: float = 1000.0, **values: object):
     """A drop from toe height ``h``, long enough for the landing to end (touchdown + 0.8 s)."""
-    duration = math.sqrt(2.0 * h / cfg.scenario.g) + 0.8
-    return run(
-        cfg,
-        **{
-            "scenario.name": "drop",
-            "scenario.drop_height": h,
-            "controller.mode": mode,
-            "timing.command_delay_samples": delay,
-            "timing.control_rate_hz": rate,
-            "sim.duration": duration,
-            **values,
-        },
-    )
+    return run(cfg, **drop_values(cfg, h, mode, delay, rate, **values))
 
 
 def replay_states(log: RunLog, cfg: RunConfig) -> tuple[list, np.ndarray]:
