@@ -59,6 +59,8 @@
       backend: sim                  # robot interface behind the plant node
       min_subscribers: 1            # lockstep: start once each state topic has this many subscribers
       resend_period: 0.2            # lockstep: re-publish sample k after this long without its command
+      command_source: impedance_controller  # the node (plant's namespace) whose motor commands are applied
+      run_id: ""                    # identity of the run (hopper launch sets one); "": not checked
     bag:                            # the recorder (hopper bag record / ros2 run hopper_sim recorder)
       storage: mcap                 # mcap (Foxglove, PlotJuggler) | sqlite3
       topics: ""                    # comma-separated contract topics (e.g. "toe/force,motor/force_command"); "": all
