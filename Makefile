@@ -28,6 +28,7 @@ demo: venv
 	$(BIN)/hopper demo
 
 sim: venv
+	mkdir -p out
 	$(BIN)/hopper sim --figures out/figures --metrics-json out/metrics.json
 
 bench: venv

@@ -80,7 +80,7 @@ def test_launch_file_runs_the_node_table_and_shuts_down_when_the_plant_exits(mon
     executables = declared_executables()
     for s in CONTROL_LOOP:
         assert s.executable in executables[s.package]
-        assert executable_target(s.package, s.executable).endswith(":main")  # a console script of that package
+        assert executable_target(s.package, s.executable) == f"{s.package}.executables:{s.executable}"
     assert (REPO / "src" / "hopper_sim" / "config" / "hopper.yaml").exists()  # what setup.py installs to share/
 
 

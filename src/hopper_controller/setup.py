@@ -26,6 +26,7 @@ setup(
     description="Impedance controller and toe reference for a monopod hopper",
     license="Apache-2.0",
     entry_points={
-        "console_scripts": [f"{name} = {target}" for name, target in EXECUTABLES.items()] + SCRIPTS,
+        # each executable through hopper_msgs.entry (a Ctrl-C during its imports is a quiet exit)
+        "console_scripts": [f"{name} = {PACKAGE}.executables:{name}" for name in EXECUTABLES] + SCRIPTS,
     },
 )

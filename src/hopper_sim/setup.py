@@ -13,7 +13,7 @@ EXECUTABLES = {
     "recorder": "hopper_sim.nodes.recorder:main",
     "player": "hopper_sim.nodes.player:main",
 }
-SCRIPTS = ["hopper = hopper_sim.cli:main"]  # the venv's own command for the same nodes
+SCRIPTS = ["hopper = hopper_sim.executables:hopper"]  # the venv's own command for the same nodes
 
 setup(
     name=PACKAGE,
@@ -36,6 +36,7 @@ setup(
     description="Simulated monopod hopper, offline closed loop, bags and analysis",
     license="Apache-2.0",
     entry_points={
-        "console_scripts": [f"{name} = {target}" for name, target in EXECUTABLES.items()] + SCRIPTS,
+        # each executable through hopper_msgs.entry (a Ctrl-C during its imports is a quiet exit)
+        "console_scripts": [f"{name} = {PACKAGE}.executables:{name}" for name in EXECUTABLES] + SCRIPTS,
     },
 )

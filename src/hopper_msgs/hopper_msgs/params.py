@@ -91,6 +91,7 @@ def coerce(group: ParamGroup | type[ParamGroup], field: dataclasses.Field, value
     key = f"{group.PREFIX}.{field.name}"
     spec = spec_of(field)
     kind = _type_name(field)
+    value = _number_from_text(value, kind)
     if kind == "float":
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise ParamError(f"parameter '{key}': expected a number, got {value!r}")
@@ -114,6 +115,20 @@ def coerce(group: ParamGroup | type[ParamGroup], field: dataclasses.Field, value
     if spec.max is not None and value > spec.max:
         raise ParamError(f"parameter '{key}': must be <= {spec.max:g}, got {value!r}")
     return value
+
+
+def _number_from_text(value: Any, kind: str) -> Any:
+    """``"1e3"``: YAML 1.1 (PyYAML, ROS params files) reads an exponent without a dot as a string; a number
+    field takes it as the number it spells (an integer field only if it is whole)."""
+    if kind not in ("float", "int") or not isinstance(value, str):
+        return value
+    try:
+        number = float(value.strip())
+    except ValueError:
+        return value
+    if kind == "int":
+        return int(number) if number.is_integer() and abs(number) < 2**63 else value
+    return number
 
 
 def flatten(nested: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:

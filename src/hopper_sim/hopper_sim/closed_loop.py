@@ -16,6 +16,7 @@ import numpy as np
 
 from hopper_controller.controller import HopperController
 from hopper_controller.reference import drop_reference, hop_reference, toe_reference
+from hopper_msgs.params import ParamError
 from hopper_msgs.types import ToeReference
 
 from .config import RunConfig
@@ -93,10 +94,29 @@ def _reference_of(cfg: RunConfig) -> Callable[[float], ToeReference]:
     return partial(hop_reference, ref=cfg.reference)
 
 
+MAX_SAMPLES = 2_000_000
+"""Longest run kept in memory (13 float columns, about 0.8 GB while it is built): 2000 s at 1 kHz."""
+
+
+def sample_count(duration: float, rate_hz: float) -> int:
+    """Control samples of a run; a run with none, or too many to hold in memory, is a :class:`ParamError`."""
+    n = int(round(duration * rate_hz))
+    if n < 1:
+        raise ParamError(
+            f"parameter 'sim.duration': {duration:g} s at timing.control_rate_hz {rate_hz:g} Hz gives no control sample"
+        )
+    if n > MAX_SAMPLES:
+        raise ParamError(
+            f"parameter 'sim.duration': {duration:g} s at {rate_hz:g} Hz is {n} samples; at most {MAX_SAMPLES} fit"
+            " in memory (shorten the run or lower the rate)"
+        )
+    return n
+
+
 def simulate(cfg: RunConfig, duration: float | None = None) -> RunLog:
     """Run the closed loop for ``duration`` (default ``sim.duration``) seconds of simulated time."""
     duration = cfg.sim.duration if duration is None else duration
-    n = int(round(duration * cfg.timing.control_rate_hz))
+    n = sample_count(duration, cfg.timing.control_rate_hz)
     plant = make_plant(cfg)
     ctrl = HopperController(cfg.controller_config())
     delay = cfg.timing.command_delay_samples

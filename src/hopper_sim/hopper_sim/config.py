@@ -12,6 +12,7 @@ from hopper_controller.controller import ControllerConfig
 from hopper_controller.params import AlphaParams, ControllerParams, ForceLimitParams, ImpedanceParams, ReferenceParams
 from hopper_msgs.params import (
     NodeParams,
+    ParamError,
     ParamGroup,
     ScenarioParams,
     Schema,
@@ -40,6 +41,21 @@ class RunConfig:
     force_limit: ForceLimitParams = ForceLimitParams()
     node: NodeParams = NodeParams()
     bag: BagParams = BagParams()
+
+    def __post_init__(self) -> None:
+        """Cross-group checks: the robot must start inside its limiters."""
+        if self.scenario.name == "drop":
+            h, r = self.scenario.drop_height, self.robot
+            if h >= r.z_tus:
+                raise ParamError(
+                    f"parameter 'scenario.drop_height': the toe would start at {h:g} m, at or above its upper"
+                    f" limiter robot.z_tus = {r.z_tus:g} m"
+                )
+            if h + r.l_b >= r.z_bus:
+                raise ParamError(
+                    f"parameter 'scenario.drop_height': the body would start at {h + r.l_b:g} m (drop height +"
+                    f" robot.l_b), at or above its upper limiter robot.z_bus = {r.z_bus:g} m"
+                )
 
     def controller_config(self) -> ControllerConfig:
         return ControllerConfig(self.timing, self.controller, self.impedance, self.alpha, self.force_limit)

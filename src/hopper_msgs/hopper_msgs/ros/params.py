@@ -11,6 +11,7 @@ checks included) and refused with that reason, the old value kept.
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import sys
 from collections.abc import Callable, Iterable, Mapping
 from typing import Any
@@ -57,6 +58,7 @@ def declare_groups(node: Node, groups: Iterable[type[ParamGroup]], runtime: Iter
     Overrides from the params file and ``-p`` are validated here (:class:`ParamError` naming the key);
     ints given for float fields are widened, as the offline loader does.
     """
+    groups = list(groups)
     runtime = set(runtime)
     overrides = start_overrides(node)
     for cls in groups:
@@ -67,6 +69,42 @@ def declare_groups(node: Node, groups: Iterable[type[ParamGroup]], runtime: Iter
                 value = coerce(cls, field, overrides[name])
             writable = spec.dynamic and cls.PREFIX in runtime
             node.declare_parameter(name, value, descriptor(name, field, spec, writable), ignore_override=True)
+    warn_unknown(node, groups, overrides)
+
+
+ROS_STANDARD = ("use_sim_time", "start_type_description_service", "qos_overrides.")
+
+
+def warn_unknown(node: Node, groups: Iterable[type[ParamGroup]], overrides: Mapping[str, Any]) -> list[str]:
+    """Warn for each start-up value (``-p``, params file) that names no parameter of a group this node
+    declares, e.g. ``alpha.f_limit``: a typo would otherwise leave the default in force silently.
+    (Other groups of a shared params file are another node's and are not warned for.)"""
+    prefixes = {cls.PREFIX for cls in groups}
+    known = {name for cls in groups for name, _, _ in iter_specs(cls)}
+    unknown = [
+        name
+        for name in overrides
+        if name not in known
+        and not name.startswith(ROS_STANDARD)
+        and (name.partition(".")[0] in prefixes or "." not in name)
+    ]
+    for name in unknown:
+        close = difflib.get_close_matches(name, sorted(known), n=1)
+        hint = f" (did you mean '{close[0]}'?)" if close else ""
+        node.get_logger().warning(f"unknown parameter '{name}' ignored{hint}")
+    return unknown
+
+
+def _widened(p: Parameter) -> Parameter:
+    """An integer or a numeric string (``1e3``) for a float parameter, as the float it is."""
+    if p.type_ == Parameter.Type.INTEGER:
+        return Parameter(p.name, Parameter.Type.DOUBLE, float(p.value))
+    if p.type_ == Parameter.Type.STRING:
+        try:
+            return Parameter(p.name, Parameter.Type.DOUBLE, float(p.value))
+        except ValueError:
+            return p
+    return p
 
 
 def declare_and_read(
@@ -131,12 +169,7 @@ def watch_groups(node: Node, groups: Iterable[type[ParamGroup]], on_change: Grou
     def widen(params: list[Parameter]) -> list[Parameter]:
         """``ros2 param set <node> alpha.f_lim 50``: an integer for a float parameter is taken as 50.0
         (as at start-up and offline), instead of rclpy's 'Wrong parameter type'."""
-        return [
-            Parameter(p.name, Parameter.Type.DOUBLE, float(p.value))
-            if p.name in floats and p.type_ == Parameter.Type.INTEGER
-            else p
-            for p in params
-        ]
+        return [_widened(p) if p.name in floats else p for p in params]
 
     node.add_pre_set_parameters_callback(widen)
     node.add_on_set_parameters_callback(validate)

@@ -55,12 +55,29 @@ class StopRequest:
         signal.signal(signal.SIGTERM, self)
 
 
+class StartError(Exception):
+    """rclpy could not start (a bad ``--ros-args``: an unreadable params file, a bad remap); one line."""
+
+
+def init_rclpy(name: str, args: Sequence[str], **kwargs) -> None:
+    """``rclpy.init`` with its errors as one :class:`StartError` line instead of a traceback."""
+    try:
+        rclpy.init(args=list(args), **kwargs)
+    except Exception as exc:  # rclpy raises RCLError (pybind11) with a multi-line text
+        first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise StartError(f"{name}: cannot start: {first}") from None
+
+
 def run_node(name: str, factory: Callable[[], Node], argv: Sequence[str] | None = None) -> int:
     """Create the node with ``factory`` and spin it until it finishes or a signal asks it to stop."""
     stop = StopRequest()
     stop.install()  # before rclpy.init: a Ctrl-C during start-up is a clean stop too
     args = list(sys.argv if argv is None else argv)
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    try:
+        init_rclpy(name, args, signal_handler_options=SignalHandlerOptions.NO)
+    except StartError as exc:
+        print(exc, file=sys.stderr)
+        return EXIT_BAD_PARAMS
     node: Node | None = None
     executor = SingleThreadedExecutor()
     code = EXIT_OK

@@ -156,6 +156,15 @@ def _align(path, by_stamp: dict[str, dict[int, float]], alpha: list[float], cmd_
     return out
 
 
+def bag_duration(path: str | Path) -> float:
+    """Seconds from the bag's first to its last message."""
+    reader = open_reader(path)
+    try:
+        return reader.duration * 1e-9 if reader.message_count else 0.0
+    finally:
+        reader.close()
+
+
 def topic_types(path: str | Path) -> dict[str, tuple[str, list]]:
     """``{topic: (msgtype, offered QoS profiles as rosbags Qos)}`` of a bag."""
     reader = open_reader(path)

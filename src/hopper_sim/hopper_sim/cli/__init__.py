@@ -14,6 +14,8 @@ import sys
 
 from hopper_msgs.params import ParamError
 
+from ..system.processes import LaunchError
+
 VERBS = ("sim", "sweep", "run", "launch", "report", "bag", "analyze", "demo", "bondgraph")
 """Verb modules, in the order ``hopper --help`` lists them."""
 
@@ -31,17 +33,22 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
     try:
+        args = build_parser().parse_args(argv)
         return int(args.func(args) or 0)
-    except (ParamError, UserError) as exc:
-        print(f"hopper {args.verb}: error: {exc}", file=sys.stderr)
+    except (ParamError, UserError, LaunchError) as exc:
+        print(f"hopper {_verb(argv)}: error: {exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
+    except KeyboardInterrupt:  # at any moment, the verbs' imports included
         return 130
     except BrokenPipeError:  # output piped into e.g. `head`, which has exited
         sys.stderr.close()
         return 0
+
+
+def _verb(argv: list[str] | None) -> str:
+    words = [a for a in (sys.argv[1:] if argv is None else argv) if not a.startswith("-")]
+    return words[0] if words else ""
 
 
 if __name__ == "__main__":

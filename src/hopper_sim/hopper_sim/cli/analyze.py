@@ -16,7 +16,7 @@ from ..bag.gaps import Gaps
 from ..bag.reader import BagRun, read_run
 from ..config import RunConfig
 from . import UserError
-from .common import write_json
+from .common import output_path, write_json
 
 COMPARED = ("z_b", "v_b", "z_t", "v_t", "f_contact", "z_ref", "f_motor", "alpha")
 
@@ -69,6 +69,10 @@ def check_samples(bag: BagRun, cfg: RunConfig, name: str, strict: bool) -> Gaps:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.figures:
+        output_path(args.figures, "--figures", directory=True)
+    if args.metrics_json:
+        output_path(args.metrics_json, "--metrics-json")
     bag, cfg = load(args.bag)
     gaps = check_samples(bag, cfg, args.bag, args.strict)
     metrics = bag_metrics(bag, cfg)

@@ -82,23 +82,21 @@ def config_from_args(args: argparse.Namespace, extra: dict[str, Any] | None = No
 
 
 def output_path(path: str | Path, what: str, directory: bool = False) -> Path:
-    """``path`` as a place to write ``what`` to: its parent must exist (or be creatable) and be writable.
-
-    A one-line :class:`UserError` otherwise (never a traceback from deep inside a writer).
-    """
+    """``path`` as a place to write ``what`` to, checked before any work is done: a file's folder must
+    exist and be writable and the file must not be a folder; a folder (``directory``) is created if its
+    parent exists. Otherwise a one-line :class:`UserError` (exit 2), never a traceback from a writer."""
     path = Path(path)
-    if directory:
-        if path.exists() and not path.is_dir():
-            raise UserError(f"{what}: {path} exists and is not a directory")
-    elif path.is_dir():
+    parent = path.parent
+    if directory and path.exists() and not path.is_dir():
+        raise UserError(f"{what}: {path} exists and is not a directory")
+    if not directory and path.is_dir():
         raise UserError(f"{what}: {path} is a directory")
-    parent = path if directory else path.parent
-    try:
-        parent.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise UserError(f"{what}: cannot create {parent}: {exc.strerror}") from None
-    if not os.access(parent, os.W_OK):
-        raise UserError(f"{what}: {parent} is not writable")
+    if not parent.is_dir():
+        raise UserError(f"{what}: {parent} does not exist (create it first)")
+    if not os.access(parent, os.W_OK) or (path.exists() and not os.access(path, os.W_OK)):
+        raise UserError(f"{what}: {path if path.exists() else parent} is not writable")
+    if directory:
+        path.mkdir(exist_ok=True)
     return path
 
 

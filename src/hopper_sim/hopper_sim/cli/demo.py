@@ -11,7 +11,6 @@ every run and analysis succeeded, 2 with a one-line reason otherwise.
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 import tempfile
 import threading
@@ -22,10 +21,10 @@ from pathlib import Path
 
 from ..analysis.metrics import format_table
 from ..config import RunConfig
-from ..system.processes import LaunchError, NodeSet, reserve_domains, ros_env
+from ..system.processes import LaunchError, NodeSet, domain_from_env, reserve_domains, ros_env
 from ..system.session import Recording, SessionError, record_lockstep
 from . import UserError
-from .common import add_param_args, config_from_args, write_json
+from .common import add_param_args, config_from_args, output_path, write_json
 
 MODES = ("paper", "force_limit")
 
@@ -53,9 +52,12 @@ def available_modes() -> tuple[str, ...]:
 def reserve_demo_domains(count: int) -> list[int]:
     """``count`` free ROS domain ids (the tests' lock files), searched from ``$ROS_DOMAIN_ID`` (default 0)."""
     try:
-        return reserve_domains(count, first=int(os.environ.get("ROS_DOMAIN_ID", "0") or 0))
+        got = reserve_domains(count, first=domain_from_env() or 0)
     except LaunchError as exc:
         raise UserError(f"demo runs: {exc}") from None
+    print(f"hopper demo: ROS_DOMAIN_ID {' and '.join(map(str, got))} (free ids from $ROS_DOMAIN_ID, default 0;"
+          " each run has its own)", flush=True)
+    return got
 
 
 def run(args: argparse.Namespace) -> int:
@@ -66,7 +68,7 @@ def run(args: argparse.Namespace) -> int:
     base = config_from_args(
         args, {"sim.duration": args.duration, "node.mode": "lockstep", "scenario.name": args.scenario}
     )
-    folder = Path(args.out) / datetime.now(UTC).strftime("%Y%m%dT%H%M%SZ")
+    folder = output_path(args.out, "--out", directory=True) / datetime.now(UTC).strftime("%Y%m%dT%H%M%SZ")
     if folder.exists():
         raise UserError(f"{folder} exists already")
     start = time.monotonic()

@@ -9,7 +9,8 @@ from ..analysis.metrics import format_table, run_metrics
 from ..closed_loop import simulate
 from ..config import RunConfig
 from ..physics.ball import bounces, simulate_ball
-from .common import add_param_args, add_param_option, config_from_args, write_json
+from . import UserError
+from .common import add_param_args, add_param_option, config_from_args, output_path, write_json
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -38,7 +39,9 @@ def run(args: argparse.Namespace) -> int:
     cfg = config_from_args(args, _overrides(args))
     if cfg.scenario.name == "ball":
         return _run_ball(cfg, args)
+    check_outputs(args)
     log = simulate(cfg)
+    refuse_non_finite(log)
     r = cfg.robot
     metrics = run_metrics(vars(log), cfg.scenario.name, (r.z_bls, r.z_bus, r.z_tus))
     title = f"hopper sim: scenario {cfg.scenario.name}, mode {cfg.controller.mode}, {cfg.sim.duration:g} s"
@@ -55,11 +58,31 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
+def check_outputs(args: argparse.Namespace) -> None:
+    """Every output path is usable before the run starts (one line, exit 2, otherwise)."""
+    if args.out:
+        output_path(args.out, "--out")
+    if args.metrics_json:
+        output_path(args.metrics_json, "--metrics-json")
+    if args.figures:
+        output_path(args.figures, "--figures", directory=True)
+
+
+def refuse_non_finite(log) -> None:
+    """A run whose numbers overflowed (absurd stiffness or masses) is refused, not printed."""
+    import numpy as np
+
+    bad = [name for name, values in vars(log).items() if values.dtype.kind == "f" and not np.isfinite(values).all()]
+    if bad:
+        raise UserError(
+            f"the run diverged: non-finite values in {', '.join(bad)} (check the stiffness, masses and rate)"
+        )
+
+
 def _save_series(log, out: str) -> None:
     import numpy as np
 
     path = Path(out)
-    path.parent.mkdir(parents=True, exist_ok=True)
     if path.suffix == ".csv":
         names = list(vars(log))
         np.savetxt(
@@ -71,7 +94,9 @@ def _save_series(log, out: str) -> None:
 
 
 def _run_ball(cfg: RunConfig, args: argparse.Namespace) -> int:
+    check_outputs(args)
     run = simulate_ball(cfg.ball, cfg.scenario.g, cfg.sim.duration)
+    refuse_non_finite(run)
     bs = bounces(run)
     print(f"hopper sim: ball (Section 3), {cfg.sim.duration:g} s")
     print(f"{'bounce':>6} {'contact ms':>10} {'peak N':>9} {'apex m':>8}")

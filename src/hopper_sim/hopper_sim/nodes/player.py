@@ -16,6 +16,7 @@ Exit codes: 0 done (or Ctrl-C), 1 no answer / no subscriber in time, 2 bad argum
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 import time
 from pathlib import Path
@@ -30,10 +31,11 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from hopper_msgs import contract as c
 from hopper_msgs.ros import qos
 from hopper_msgs.ros.conversions import to_stamp
+from hopper_msgs.ros.runtime import StartError, init_rclpy
 
 from ..bag.errors import BagError
 from ..bag.playback import header_stamp_ns, samples, schedule
-from ..bag.reader import iter_messages, resolve, topic_types
+from ..bag.reader import bag_duration, iter_messages, resolve, topic_types
 from .message_types import message_class
 
 RESEND_S = 0.5
@@ -179,13 +181,29 @@ def main(argv: list[str] | None = None) -> int:
 
 def play(args: argparse.Namespace, ros_argv: list[str]) -> int:
     """Run the player with parsed options (``ros_argv``: the process arguments, for --ros-args)."""
-    if args.rate <= 0:
-        print("player: error: --rate must be > 0", file=sys.stderr)
+    if not (math.isfinite(args.rate) and args.rate > 0):
+        print(f"player: error: --rate must be a positive number, got {args.rate:g}", file=sys.stderr)
+        return 2
+    if not (math.isfinite(args.start_offset) and args.start_offset >= 0):
+        print(f"player: error: --start-offset must be >= 0 s, got {args.start_offset:g}", file=sys.stderr)
         return 2
     if not Path(args.bag).exists():
         print(f"player: error: {args.bag}: no such bag", file=sys.stderr)
         return 2
-    rclpy.init(args=ros_argv)
+    try:
+        length = bag_duration(args.bag)
+    except BagError as exc:
+        print(f"player: error: {exc}", file=sys.stderr)
+        return 2
+    if args.start_offset > length:
+        print(f"player: error: --start-offset {args.start_offset:g} s is past the end of the bag ({length:.3f} s)",
+              file=sys.stderr)
+        return 2
+    try:
+        init_rclpy("player", ros_argv)
+    except StartError as exc:
+        print(exc, file=sys.stderr)
+        return 2
     node = None
     try:
         node = PlayerNode(args)

@@ -39,7 +39,7 @@ from hopper_msgs.ros import qos
 from hopper_msgs.ros.clock import follow_plant_clock
 from hopper_msgs.ros.params import declare_and_read
 from hopper_msgs.ros.peers import INSTANCE_KEY
-from hopper_msgs.ros.runtime import EXIT_BAD_PARAMS, EXIT_FAILED, EXIT_OK
+from hopper_msgs.ros.runtime import EXIT_BAD_PARAMS, EXIT_FAILED, EXIT_OK, StartError, init_rclpy
 
 from ..bag.gaps import Gaps, GridCoverage
 from ..bag.params import BagParams
@@ -242,7 +242,11 @@ def _drain(executor: SingleThreadedExecutor, node: RecorderNode) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     """Own SIGINT/SIGTERM handling (not rclpy's) so the context is still alive to drain and close."""
-    rclpy.init(args=list(sys.argv if argv is None else argv), signal_handler_options=SignalHandlerOptions.NO)
+    try:
+        init_rclpy("recorder", list(sys.argv if argv is None else argv), signal_handler_options=SignalHandlerOptions.NO)
+    except StartError as exc:
+        print(exc, file=sys.stderr)
+        return EXIT_BAD_PARAMS
     stop = {"flag": False}
 
     def on_signal(_sig, _frame) -> None:

@@ -82,14 +82,30 @@ def _dist_name(dist) -> str:
 
 
 def node_command(package: str, executable: str, args: Sequence[str] = ()) -> list[str]:
-    """The command line running ``package executable`` with this interpreter (``python -m module``)."""
-    module = executable_target(package, executable).partition(":")[0]
-    return [sys.executable, "-m", module, *args]
+    """The command line running ``package executable`` with this interpreter, through
+    :mod:`hopper_msgs.entry` as the console script does (a signal during start-up is a quiet exit)."""
+    return [sys.executable, "-m", "hopper_msgs.entry", executable_target(package, executable), *args]
+
+
+DOMAIN_ID_MAX = 232
+"""The largest ROS_DOMAIN_ID rmw accepts."""
+
+
+def domain_from_env(env: Mapping[str, str] | None = None) -> int | None:
+    """``ROS_DOMAIN_ID`` of the environment (None if unset), or a one-line :class:`LaunchError`."""
+    text = (os.environ if env is None else env).get("ROS_DOMAIN_ID", "").strip()
+    if not text:
+        return None
+    if not text.isdigit() or int(text) > DOMAIN_ID_MAX:
+        raise LaunchError(f"ROS_DOMAIN_ID={text!r} is not a ROS domain id (an integer from 0 to {DOMAIN_ID_MAX})")
+    return int(text)
 
 
 def ros_env(domain_id: int | None = None, base: Mapping[str, str] | None = None) -> dict[str, str]:
     """Environment for nodes: discovery kept to this host unless the caller's environment says otherwise."""
     env = dict(os.environ if base is None else base)
+    if domain_id is None:
+        domain_from_env(env)  # refuse a bad one before any node starts
     env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     env.setdefault("RCUTILS_COLORIZED_OUTPUT", "0")
     env["PYTHONUNBUFFERED"] = "1"
@@ -98,9 +114,16 @@ def ros_env(domain_id: int | None = None, base: Mapping[str, str] | None = None)
     return env
 
 
-def _die_with_parent() -> None:
+STOP_SIGNALS = {signal.SIGINT, signal.SIGTERM}
+
+
+def _child_setup() -> None:
+    """In the child before exec: die with the launcher; and start with SIGINT/SIGTERM blocked, so a stop
+    requested while the interpreter starts stays pending until :func:`hopper_msgs.entry.launch` has its
+    handler (then it is a clean exit 0, not Python's KeyboardInterrupt inside its start-up)."""
     with contextlib.suppress(OSError, AttributeError):
         ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
+    signal.pthread_sigmask(signal.SIG_BLOCK, STOP_SIGNALS)
 
 
 @dataclass
@@ -149,7 +172,7 @@ class NodeSet:
             text=True,
             bufsize=1,
             start_new_session=True,
-            preexec_fn=_die_with_parent if sys.platform.startswith("linux") else None,
+            preexec_fn=_child_setup if sys.platform.startswith("linux") else None,
         )
         child = Child(name, proc)
         child.reader = threading.Thread(target=self._stream, args=(child,), daemon=True)
