@@ -117,7 +117,7 @@ TOPICS: tuple[Topic, ...] = (
         REFUSED_COMMANDS,
         "std_msgs/msg/UInt64",
         LATCHED_QOS,
-        "diagnostic: number of motor commands refused as NaN/inf",
+        "diagnostic: number of motor commands refused (any reason: nan, foreign, future, stale, ...)",
         core=False,
     ),
     *(

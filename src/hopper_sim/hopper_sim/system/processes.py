@@ -84,7 +84,7 @@ def _dist_name(dist) -> str:
 def node_command(package: str, executable: str, args: Sequence[str] = ()) -> list[str]:
     """The command line running ``package executable`` with this interpreter, through
     :mod:`hopper_msgs.entry` as the console script does (a signal during start-up is a quiet exit)."""
-    return [sys.executable, "-m", "hopper_msgs.entry", executable_target(package, executable), *args]
+    return [sys.executable, "-m", ENTRY_MODULE, executable_target(package, executable), *args]
 
 
 DOMAIN_ID_MAX = 232
@@ -117,13 +117,27 @@ def ros_env(domain_id: int | None = None, base: Mapping[str, str] | None = None)
 STOP_SIGNALS = {signal.SIGINT, signal.SIGTERM}
 
 
-def _child_setup() -> None:
-    """In the child before exec: die with the launcher; and start with SIGINT/SIGTERM blocked, so a stop
-    requested while the interpreter starts stays pending until :func:`hopper_msgs.entry.launch` has its
-    handler (then it is a clean exit 0, not Python's KeyboardInterrupt inside its start-up)."""
+def _die_with_parent() -> None:
     with contextlib.suppress(OSError, AttributeError):
         ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
+
+
+def _node_setup() -> None:
+    """In a node's child before exec: die with the launcher, and start with SIGINT/SIGTERM blocked, so a
+    stop requested while the interpreter starts stays pending until :func:`hopper_msgs.entry.launch` has
+    its handler and unblocks them (a clean exit 0, not Python's KeyboardInterrupt inside its start-up).
+    Only for commands that run through ``hopper_msgs.entry``: anything else would never unblock them."""
+    _die_with_parent()
     signal.pthread_sigmask(signal.SIG_BLOCK, STOP_SIGNALS)
+
+
+def _preexec(command: Sequence[str]):
+    if not sys.platform.startswith("linux"):
+        return None
+    return _node_setup if ENTRY_MODULE in command else _die_with_parent
+
+
+ENTRY_MODULE = "hopper_msgs.entry"
 
 
 @dataclass
@@ -172,7 +186,7 @@ class NodeSet:
             text=True,
             bufsize=1,
             start_new_session=True,
-            preexec_fn=_child_setup if sys.platform.startswith("linux") else None,
+            preexec_fn=_preexec(command),
         )
         child = Child(name, proc)
         child.reader = threading.Thread(target=self._stream, args=(child,), daemon=True)
