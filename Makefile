@@ -4,7 +4,7 @@ PYTHON ?= python3.11
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.hopper-installed
-PKGS   := src/hopper_msgs src/hopper_controller src/hopper_sim
+PKGS   := src/hopper_msgs src/hopper_controller src/hopper_sim examples/minimal_driver
 
 .PHONY: venv test lint pytest demo sim bench clean
 
@@ -19,7 +19,7 @@ $(STAMP): requirements.txt requirements.lock venv-scripts.cfg $(foreach p,$(PKGS
 test: venv lint pytest
 
 lint: venv
-	$(BIN)/ruff check src test bench
+	$(BIN)/ruff check src test bench examples
 
 pytest: venv
 	$(BIN)/python -m pytest -q test

@@ -7,10 +7,11 @@ import math
 import pytest
 
 from hopper_msgs.params import ParamError
+from hopper_msgs.robot_interface import RobotInterface, backend_class
 from hopper_sim.bag.gaps import GridCoverage, grid_gaps
 from hopper_sim.closed_loop import make_plant
 from hopper_sim.config import RunConfig
-from hopper_sim.interface import RobotInterface, SimulatedRobot, backend_class
+from hopper_sim.interface import SimulatedRobot
 from hopper_sim.nodes.command_gate import CommandGate, FloodMeter, Refusal, Throttle
 
 
@@ -18,27 +19,41 @@ def test_simulated_robot_is_the_core_plant_behind_read_and_write():
     cfg = RunConfig()
     robot, plant = SimulatedRobot.from_config(cfg), make_plant(cfg)
     for f in (0.0, 12.5, -40.0, 300.0):
-        assert robot.read() == plant.sample()
+        assert robot.read(0.0) == plant.sample()
         robot.write(f)
         plant.step(f)
         assert robot.applied_force == f
-    assert robot.read() == plant.sample() and robot.read().t == pytest.approx(4 * cfg.timing.period)
+    assert robot.read(0.0) == plant.sample() and robot.read(0.0).t == pytest.approx(4 * cfg.timing.period)
 
 
 def test_simulated_robot_saturates_the_motor_force():
     cfg = RunConfig()
     lim = cfg.robot.max_motor_force
-    robot, plant = SimulatedRobot(cfg), make_plant(cfg)
+    robot, plant = SimulatedRobot.from_config(cfg), make_plant(cfg)
     robot.write(10 * lim)
     plant.step(lim)
-    assert robot.applied_force == lim and robot.read() == plant.sample()
+    assert robot.applied_force == lim and robot.read(0.0) == plant.sample()
 
 
-def test_backends_are_looked_up_by_name():
+def test_backends_are_entry_points_the_simulator_included():
+    from importlib.metadata import entry_points
+
+    found = {ep.name: ep.value for ep in entry_points(group="hopper.robot_interfaces")}
+    assert found["sim"] == "hopper_sim.interface:SimulatedRobot"  # registered like any driver
     assert backend_class("sim") is SimulatedRobot
     assert issubclass(backend_class("sim"), RobotInterface) and SimulatedRobot.simulated_time
     with pytest.raises(ParamError, match=r"parameter 'node.backend': unknown robot interface 'hw'"):
         backend_class("hw")
+
+
+def test_no_code_tests_a_backend_by_its_name():
+    import re
+    from pathlib import Path
+
+    src = Path(__file__).resolve().parents[1] / "src"
+    hits = [f"{p}: {m.group(0)}" for p in src.rglob("*.py")
+            for m in re.finditer(r"backend\s*[!=]=\s*['\"]\w+['\"]", p.read_text())]
+    assert hits == []
 
 
 def test_gate_refuses_and_counts_non_finite_commands_and_keeps_the_last_valid_one():

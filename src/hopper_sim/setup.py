@@ -36,6 +36,8 @@ setup(
     description="Simulated monopod hopper, offline closed loop, bags and analysis",
     license="Apache-2.0",
     entry_points={
+        # the simulator is a robot-interface backend like any driver (hopper_msgs.robot_interface)
+        "hopper.robot_interfaces": ["sim = hopper_sim.interface:SimulatedRobot"],
         # each executable through hopper_msgs.entry (a Ctrl-C during its imports is a quiet exit)
         "console_scripts": [f"{name} = {PACKAGE}.executables:{name}" for name in EXECUTABLES] + SCRIPTS,
     },

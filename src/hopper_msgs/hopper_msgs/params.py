@@ -299,3 +299,16 @@ class NodeParams(ParamGroup):
         "Identity of the run (hopper launch sets one); a node that sees a peer of another run id refuses to"
         " go on. Empty: not checked",
     )
+
+
+@dataclasses.dataclass(frozen=True)
+class SafetyParams(ParamGroup):
+    """What the plant node enforces for every robot backend (simulated or hardware), before ``write``."""
+
+    PREFIX: ClassVar[str] = "safety"
+    max_motor_force: float = param(
+        5000.0,
+        "The plant node clamps every motor command to +/- this (N) before any backend sees it",
+        min=0.0,
+        min_exclusive=True,
+    )

@@ -14,6 +14,7 @@ from hopper_msgs.params import (
     NodeParams,
     ParamError,
     ParamGroup,
+    SafetyParams,
     ScenarioParams,
     Schema,
     TimingParams,
@@ -40,6 +41,7 @@ class RunConfig:
     reference: ReferenceParams = ReferenceParams()
     force_limit: ForceLimitParams = ForceLimitParams()
     node: NodeParams = NodeParams()
+    safety: SafetyParams = SafetyParams()
     bag: BagParams = BagParams()
 
     def __post_init__(self) -> None:

@@ -1,89 +1,62 @@
-"""The robot hardware interface, in the spirit of ros2_control: read the state, write the motor command.
+"""The simulated robot as a backend of the plant node: the core physics behind the robot interface.
 
-The ``plant`` node talks only to a :class:`RobotInterface`; which one runs is the parameter
-``node.backend``. ``sim`` is :class:`SimulatedRobot` (the core physics); a hardware driver is a
-class with the same two methods, registered under the entry-point group ``hopper.robot_interfaces``
-(``name = package.module:Class``), whose ``from_config(cfg)`` builds it. The controller never knows
-which backend runs: it sees only the topic contract.
+:class:`SimulatedRobot` implements :class:`hopper_msgs.robot_interface.RobotInterface` and is
+registered under the entry-point group ``hopper.robot_interfaces`` as ``sim`` (``setup.py``), exactly
+as a hardware driver registers itself; the plant node never tests a backend by its name. It owns time
+(``simulated_time``): each ``write`` holds the force over one control period and steps the physics.
+The plant node has already refused NaN/inf and clamped to ``safety.max_motor_force``; the simulated
+motor saturates at ``robot.max_motor_force`` on top (physics), and ``applied_force`` says what it held.
 """
 
 from __future__ import annotations
 
-from abc import ABC, abstractmethod
-from importlib.metadata import entry_points
+from collections.abc import Mapping
 
-from hopper_msgs.params import ParamError
+from hopper_controller.params import ReferenceParams
+from hopper_msgs.params import ParamGroup, ScenarioParams, TimingParams
+from hopper_msgs.robot_interface import RobotInterface, RobotInterfaceError
 from hopper_msgs.types import RobotState
 
 from .closed_loop import make_plant
 from .config import RunConfig
-
-ENTRY_POINT_GROUP = "hopper.robot_interfaces"
-
-
-class RobotInterface(ABC):
-    """One robot, sampled once per control period."""
-
-    simulated_time: bool = False
-    """True if the backend owns time (the node then publishes /clock); hardware runs on wall time."""
-
-    @classmethod
-    @abstractmethod
-    def from_config(cls, cfg: RunConfig) -> RobotInterface:
-        """Build the backend from the run's parameters."""
-
-    @abstractmethod
-    def read(self) -> RobotState:
-        """The current sample (heights, velocities, force sensor), stamped with the robot's time."""
-
-    @abstractmethod
-    def write(self, f_motor: float) -> None:
-        """Command the motor force (N, + on the toe) for the next control period."""
-
-    @property
-    def applied_force(self) -> float:
-        """The motor force actually held over the last period (after saturation)."""
-        return 0.0
+from .physics.params import RobotParams, SimParams
+from .physics.plant import HopperPlant
 
 
 class SimulatedRobot(RobotInterface):
-    """The core plant (:class:`hopper_sim.physics.plant.HopperPlant`): ``write`` holds the force over one period."""
+    """The core plant (:class:`hopper_sim.physics.plant.HopperPlant`, Eq. 11-12)."""
 
     simulated_time = True
+    parameter_groups = (TimingParams, ScenarioParams, SimParams, RobotParams, ReferenceParams)
+    """The reference sets the hop scenario's initial state (the toe starts on Eq. 26)."""
 
-    def __init__(self, cfg: RunConfig):
-        self.plant = make_plant(cfg)
-        self._limit = cfg.robot.max_motor_force
-        self._applied = 0.0
+    def __init__(self) -> None:
+        self.plant: HopperPlant | None = None
 
     @classmethod
     def from_config(cls, cfg: RunConfig) -> SimulatedRobot:
-        return cls(cfg)
+        """A configured robot from a whole :class:`RunConfig` (offline use, tests)."""
+        robot = cls()
+        robot.configure({g.PREFIX: getattr(cfg, g.PREFIX) for g in cls.parameter_groups})
+        return robot
 
-    def read(self) -> RobotState:
-        return self.plant.sample()
+    def configure(self, params: Mapping[str, ParamGroup]) -> None:
+        self.plant = make_plant(RunConfig(**{p: g for p, g in params.items() if p in RunConfig.__dataclass_fields__}))
+
+    def _plant(self) -> HopperPlant:
+        if self.plant is None:
+            raise RobotInterfaceError("the simulated robot is not configured")
+        return self.plant
+
+    def read(self, now: float) -> RobotState:
+        return self._plant().sample()
 
     def write(self, f_motor: float) -> None:
-        self._applied = min(max(f_motor, -self._limit), self._limit)
-        self.plant.step(self._applied)
+        self._plant().step(f_motor)
+
+    def deactivate(self) -> None:
+        """Simulated time stops with the loop: nothing is held after the last period (no extra step)."""
 
     @property
-    def applied_force(self) -> float:
-        return self._applied
-
-
-BUILTIN_BACKENDS: dict[str, type[RobotInterface]] = {"sim": SimulatedRobot}
-
-
-def backend_class(name: str) -> type[RobotInterface]:
-    """The backend registered as ``name`` (built in, or an entry point of ``hopper.robot_interfaces``)."""
-    if name in BUILTIN_BACKENDS:
-        return BUILTIN_BACKENDS[name]
-    found = {ep.name: ep for ep in entry_points(group=ENTRY_POINT_GROUP)}
-    if name not in found:
-        known = ", ".join(sorted({*BUILTIN_BACKENDS, *found}))
-        raise ParamError(f"parameter 'node.backend': unknown robot interface {name!r} (known: {known})")
-    cls = found[name].load()
-    if not (isinstance(cls, type) and issubclass(cls, RobotInterface)):
-        raise ParamError(f"parameter 'node.backend': {found[name].value} is not a RobotInterface")
-    return cls
+    def applied_force(self) -> float | None:
+        return None if self.plant is None else self.plant.applied_force

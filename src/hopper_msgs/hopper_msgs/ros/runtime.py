@@ -24,6 +24,7 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 from ..params import ParamError
+from ..robot_interface import RobotInterfaceError
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_PARAMS = 0, 1, 2
 SPIN_TIMEOUT_S = 0.1
@@ -87,6 +88,11 @@ def run_node(name: str, factory: Callable[[], Node], argv: Sequence[str] | None 
         except (ParamError, ParameterException) as exc:
             rclpy.logging.get_logger(name).fatal(f"invalid parameters: {exc}")
             return EXIT_BAD_PARAMS
+        except RobotInterfaceError as exc:
+            rclpy.logging.get_logger(name).fatal(f"robot: {exc}")
+            return EXIT_FAILED
+        except NodeFinished as done:
+            return done.code
         executor.add_node(node)
         code = _spin(executor, stop)
         return code

@@ -15,8 +15,9 @@ import sys
 import tempfile
 from pathlib import Path
 
+from hopper_msgs.robot_interface import backend_class
+
 from ..config import RunConfig
-from ..interface import backend_class
 from ..system.node_table import CONTROL_LOOP, new_run_id, ros_args, write_params_file
 from ..system.processes import NodeSet, node_command, ros_env
 from . import UserError

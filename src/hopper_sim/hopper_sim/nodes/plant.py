@@ -1,6 +1,11 @@
 """``plant``: the robot-interface node. Publishes the robot's state, applies the motor command.
 
-Backend: :func:`hopper_sim.interface.backend_class` (``node.backend``, ``sim`` by default).
+Backend: any :class:`hopper_msgs.robot_interface.RobotInterface` registered by entry point
+(``node.backend``; the simulator ``sim`` by default). The plant, not the backend, enforces safety:
+NaN/inf and foreign/stale/future commands refused, every command clamped to
+``safety.max_motor_force``, the watchdog, and 0 N (``deactivate``) on every exit path: a stop
+(SIGINT/SIGTERM), the end of a run, an exception in ``read``/``write``, the node's destruction.
+A lockstep run with a backend on the system clock is refused at start.
 
 * ``lockstep``: publishes /clock and the state of sample k (one stamp t_k), waits for the command
   stamped t_k, holds it over [t_k, t_k+1) (after ``timing.command_delay_samples`` samples, as the
@@ -28,9 +33,9 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import UInt64
 
-from hopper_controller.params import ReferenceParams
 from hopper_msgs import contract as c
-from hopper_msgs.params import NodeParams, ScenarioParams, TimingParams
+from hopper_msgs.params import NodeParams, ParamError, ParamGroup, SafetyParams, TimingParams
+from hopper_msgs.robot_interface import RobotInterface, backend_class
 from hopper_msgs.ros import qos
 from hopper_msgs.ros.conversions import from_stamp, stamp_ns, state_messages, to_stamp, wrench
 from hopper_msgs.ros.params import declare_and_read
@@ -38,14 +43,12 @@ from hopper_msgs.ros.peers import HOW_TO_SEPARATE, join_run
 from hopper_msgs.ros.runtime import EXIT_FAILED, NodeFinished, run_node
 
 from ..config import RunConfig
-from ..interface import RobotInterface, backend_class
-from ..physics.params import RobotParams, SimParams
 from .command_gate import QUIET, CommandGate, FloodMeter, Refusal, Throttle
 from .command_sources import CommandSources, gid_of
 from .loop_stats import LoopStats
 
-GROUPS = (TimingParams, ScenarioParams, SimParams, RobotParams, ReferenceParams, NodeParams)
-"""The parameter groups the plant declares (the reference sets the hop scenario's initial state)."""
+GROUPS = (NodeParams, TimingParams, SafetyParams)
+"""The plant's own parameter groups; its backend adds the groups it needs (``parameter_groups``)."""
 LINGER_S = 0.5
 """Lockstep: wall seconds the finished plant keeps spinning so the last messages are delivered."""
 WARN_THROTTLE_S = 1.0
@@ -57,18 +60,38 @@ SEPARATE_RUNS = (
 )
 
 
-def plant_config(node: Node) -> RunConfig:
-    """Declare the plant's parameters and read them into a RunConfig (other groups at defaults)."""
-    return RunConfig(**declare_and_read(node, GROUPS))
+def plant_parameters(node: Node) -> tuple[type[RobotInterface], dict[str, ParamGroup]]:
+    """Declare the plant's own groups, then those of its backend (``node.backend``); their values."""
+    values = declare_and_read(node, (NodeParams,))
+    backend = backend_class(values["node"].backend)
+    rest = [g for g in dict.fromkeys((*GROUPS, *backend.parameter_groups)) if g is not NodeParams]
+    values |= declare_and_read(node, rest)
+    if values["node"].mode == "lockstep" and not backend.simulated_time:
+        raise ParamError(
+            f"parameter 'node.mode': lockstep needs a robot that owns simulated time, and backend "
+            f"'{values['node'].backend}' runs on the system clock: use node.mode realtime"
+        )
+    return backend, values
 
 
 class PlantNode(Node):
     def __init__(self) -> None:
         super().__init__("plant", namespace=c.NAMESPACE)
-        self.cfg = plant_config(self)
-        join_run(self, c.PLANT_PARAMETERS, {g.PREFIX: getattr(self.cfg, g.PREFIX) for g in GROUPS})
+        backend, self.values = plant_parameters(self)
+        self.cfg = RunConfig(**{p: g for p, g in self.values.items() if p in RunConfig.__dataclass_fields__})
+        join_run(self, c.PLANT_PARAMETERS, self.values)
         node: NodeParams = self.cfg.node
-        self.robot: RobotInterface = backend_class(node.backend).from_config(self.cfg)
+        self.max_force = self.cfg.safety.max_motor_force
+        self.robot: RobotInterface = backend()
+        self._active = False
+        self.robot.configure(self.values)  # RobotInterfaceError: one line, exit 1 (run_node)
+        self._active = True
+        try:
+            self.robot.activate()
+            self.state = self.robot.read(self.get_clock().now().nanoseconds * 1e-9)
+        except BaseException:
+            self._stop_robot()  # 0 N even when the node never ran
+            raise
         self.period = self.cfg.timing.period
         self.gate = CommandGate(node.command_timeout)
         self.sources = CommandSources(self, c.MOTOR_COMMAND, node.command_source)
@@ -90,7 +113,6 @@ class PlantNode(Node):
         reader = qos.COMMAND if self.lockstep else qos.LATEST  # realtime: the newest command only
         self.create_subscription(WrenchStamped, c.MOTOR_COMMAND, self._on_command, reader)
         wall = Clock(clock_type=ClockType.STEADY_TIME)
-        self.state = self.robot.read()
         if self.lockstep:
             self._samples = int(round(self.cfg.sim.duration * self.cfg.timing.control_rate_hz))
             self._delay = deque([0.0] * self.cfg.timing.command_delay_samples)
@@ -118,11 +140,44 @@ class PlantNode(Node):
             pub.publish(msg)
 
     def _apply(self, f_motor: float) -> None:
-        """Hold ``f_motor`` over the period starting at the current sample, then sample again."""
+        """Hold ``f_motor`` (clamped to ``safety.max_motor_force``) over the period starting at the current
+        sample, then sample again. The clamp is here, for every backend; NaN never gets this far."""
         t = self.state.t
-        self.robot.write(f_motor)
-        self._applied_pub.publish(wrench(t, self.robot.applied_force))
-        self.state = self.robot.read()
+        f = min(max(f_motor, -self.max_force), self.max_force)
+        try:
+            self.robot.write(f)
+        except Exception as exc:
+            self._robot_failed("write", exc)
+        held = self.robot.applied_force
+        self._applied_pub.publish(wrench(t, f if held is None else held))  # what the robot held, or was told
+        self.state = self._read()
+
+    def _read(self):
+        try:
+            return self.robot.read(self.get_clock().now().nanoseconds * 1e-9)
+        except Exception as exc:
+            self._robot_failed("read", exc)
+
+    def _robot_failed(self, what: str, exc: Exception) -> None:
+        """A backend error: 0 N (deactivate), one error line, exit 1."""
+        self._stop_robot()
+        self._fail(f"robot {what} failed: {type(exc).__name__}: {exc}; motor set to 0 N")
+
+    def _stop_robot(self) -> None:
+        """0 N and the device released, once, whatever ends the node (a stop, an error, destruction)."""
+        if not getattr(self, "_active", False):
+            return
+        self._active = False
+        log = self.get_logger()
+        try:
+            self.robot.deactivate()
+            log.info("robot deactivated: motor at 0 N")
+        except Exception as exc:
+            log.error(f"robot deactivate failed: {type(exc).__name__}: {exc}")
+        try:
+            self.robot.close()
+        except Exception as exc:
+            log.error(f"robot close failed: {type(exc).__name__}: {exc}")
 
     def _on_command(self, msg: WrenchStamped, info: dict) -> None:
         f, stamp = msg.wrench.force.z, msg.header.stamp
@@ -252,11 +307,16 @@ class PlantNode(Node):
         self.stats.sample_published(stamp_ns(to_stamp(self.state.t)), time.monotonic())
 
     def on_stop(self, code: int) -> None:
-        """Last words, while the context is alive (run_node): what was refused, the loop's statistics."""
+        """Last words, while the context is alive (run_node): 0 N, what was refused, the loop's statistics."""
+        self._stop_robot()
         log = self.get_logger()
         log.info(self.gate.summary())
         if not self.lockstep:
             log.info(self.stats.summary())
+
+    def destroy_node(self) -> None:
+        self._stop_robot()  # also when the node is destroyed without a stop (an exception in a caller)
+        super().destroy_node()
 
 
 def main(argv: list[str] | None = None) -> int:
