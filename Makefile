@@ -4,7 +4,7 @@ PYTHON ?= python3.11
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.hopper-installed
-PKGS   := src/hopper_msgs src/hopper_controller src/hopper_sim
+PKGS   := src/hopper_msgs src/hopper_hardware src/hopper_controller src/hopper_sim
 
 .PHONY: venv test lint pytest demo sim bench clean
 

@@ -1,0 +1,138 @@
+"""State estimator: from leg encoder, load cell and body IMU to the RobotState the controller needs.
+
+What the board measures is the leg length l = z_b - z_t (encoder), the ground reaction under the toe
+F (load cell) and the body's vertical specific force (IMU, +g at rest). Per sample, with dt from the
+device's time stamps (so a lost frame only makes one step longer):
+
+* **Contact** from the load cell with hysteresis: on above ``contact_on``, off below ``contact_off``.
+  In flight the reported ``f_contact`` is 0 (a toe in the air carries no load; the load cell's noise
+  is not handed on), in stance the calibrated reading.
+* **Body, always**: z_b, v_b propagated with the IMU acceleration a = s_imu - g (exact for an IMU
+  that averages over the period, as the emulator's does).
+* **Stance**: the toe is on the ground. ``ground_model: compliant``: its indentation d from the load
+  cell through the ground's spring-damper, d' = (F - K d)/R (integrated exactly per step, d = 0 at
+  touchdown), z_t = -d, v_t = -d'; ``rigid``: z_t = v_t = 0. The body is one leg length above it,
+  z_b = z_t + l (reset every sample), and its velocity is pulled to the leg kinematics v_t + l'
+  (raw encoder difference) with time constant ``velocity_blend_tau``: the IMU carries the fast part
+  (no lag at touchdown), the encoder removes the drift.
+* **Flight**: body from the IMU (integrated from the last stance sample: reset at lift-off), toe one
+  leg length below it, z_t = z_b - l, v_t = v_b - l'_f with l'_f the leg rate low-passed with
+  ``leg_rate_tau``.
+
+Latency: contact and positions have none beyond the sample; v_b in stance has none at high
+frequencies (IMU) and the blend's first-order lag only on the drift; l'_f (toe velocity in flight)
+lags by ``leg_rate_tau`` (2 ms by default) plus half a sample of the difference.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from hopper_msgs.types import RobotState
+
+from .params import HardwareParams
+
+
+@dataclass(frozen=True)
+class Calibration:
+    """Counts to SI units (hardware.counts_per_m, leg_offset, loadcell_*, imu_*)."""
+
+    counts_per_m: float
+    leg_offset: float
+    n_per_count: float
+    loadcell_bias: float
+    imu_scale: float
+    imu_bias: float
+
+    @classmethod
+    def from_params(cls, p: HardwareParams) -> Calibration:
+        return cls(p.counts_per_m, p.leg_offset, p.loadcell_n_per_count, p.loadcell_bias, p.imu_scale, p.imu_bias)
+
+    def leg(self, counts: int) -> float:
+        """Leg length l = z_b - z_t (m)."""
+        return self.leg_offset + counts / self.counts_per_m
+
+    def force(self, counts: int) -> float:
+        """Load-cell force (N, + pushing the toe up)."""
+        return (counts - self.loadcell_bias) * self.n_per_count
+
+    def specific_force(self, counts: int) -> float:
+        """IMU vertical specific force (m/s^2, +g at rest)."""
+        return counts * self.imu_scale - self.imu_bias
+
+
+class StateEstimator:
+    """One :meth:`update` per device sample (in order); see the module docstring."""
+
+    def __init__(self, p: HardwareParams):
+        self.p = p
+        self.reset()
+
+    def reset(self) -> None:
+        self.contact = False
+        self.t: float | None = None
+        self.z_b = self.v_b = self.z_t = self.v_t = 0.0
+        self.leg = self.leg_rate = 0.0
+        self.indent = 0.0
+        self.touchdowns = self.liftoffs = 0
+
+    def update(self, t: float, leg: float, force: float, specific_force: float) -> RobotState:
+        """The state at device time ``t`` from one sample (leg length m, load-cell N, IMU m/s^2)."""
+        p = self.p
+        if self.t is None:
+            return self._start(t, leg, force)
+        dt = t - self.t
+        if dt <= 0.0:
+            return self.state(force)
+        self.t = t
+        was = self.contact
+        self.contact = force > p.contact_off if was else force > p.contact_on
+        raw_rate = (leg - self.leg) / dt
+        self.leg_rate += (1.0 - math.exp(-dt / p.leg_rate_tau) if p.leg_rate_tau > 0 else 1.0) * (
+            raw_rate - self.leg_rate
+        )
+        self.leg = leg
+        a = specific_force - p.gravity
+        self.z_b += self.v_b * dt + 0.5 * a * dt * dt
+        self.v_b += a * dt
+        if self.contact:
+            if not was:
+                self.touchdowns += 1
+                self.indent = 0.0
+            self._stance(dt, force, raw_rate)
+        else:
+            if was:
+                self.liftoffs += 1
+            self.z_t = self.z_b - leg
+            self.v_t = self.v_b - self.leg_rate
+        return self.state(force)
+
+    def state(self, force: float) -> RobotState:
+        f = force if self.contact else 0.0
+        return RobotState(self.t or 0.0, self.z_b, self.v_b, self.z_t, self.v_t, f)
+
+    def _start(self, t: float, leg: float, force: float) -> RobotState:
+        p = self.p
+        self.t = t
+        self.leg = leg
+        self.contact = force > p.contact_on
+        if self.contact and p.ground_model == "compliant":
+            self.indent = max(force, 0.0) / p.ground_k
+        self.z_t = -self.indent if self.contact else p.initial_toe_height
+        self.z_b = self.z_t + leg
+        return self.state(force)
+
+    def _stance(self, dt: float, force: float, raw_rate: float) -> None:
+        p = self.p
+        if p.ground_model == "compliant":
+            settle = force / p.ground_k
+            new = settle + (self.indent - settle) * math.exp(-dt * p.ground_k / p.ground_r)
+            self.v_t = -(new - self.indent) / dt
+            self.indent = new
+            self.z_t = -new
+        else:
+            self.z_t = self.v_t = 0.0
+        self.z_b = self.z_t + self.leg
+        blend = 1.0 - math.exp(-dt / p.velocity_blend_tau)
+        self.v_b += blend * (self.v_t + raw_rate - self.v_b)
