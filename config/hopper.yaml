@@ -67,3 +67,49 @@
       topics_regex: ""              # record only resolved names matching this regex; "": no filter
       flush_period: 0.5             # s between flushes; a SIGKILL loses at most this much (hopper bag repair)
       output: ""                    # bag directory; "": bags/hopper_<UTC timestamp>
+    hardware:                       # node.backend hopper_hw: the real robot's board (docs/protocol.md)
+      transport: serial             # serial (port, baud) | udp (address, udp_port)
+      port: /dev/ttyUSB0            # serial port (hopper emulate prints a pty path to use instead)
+      baud: 921600
+      address: 127.0.0.1            # udp: the board's IP address
+      udp_port: 7400
+      connect_timeout: 1.0          # s to wait for the board's first frame (configure, activate)
+      read_timeout: 0.02            # s without a valid frame: link lost (the backend raises)
+      sample_wait: 0.002            # s read() waits for a sample newer than the last; 0: never waits
+      reconnect: true               # reopen the link after a loss (the motor stays off until activate)
+      reconnect_period: 0.2         # s between reconnect attempts
+      device_watchdog_timeout: 0.05 # s: the board disables the motor without a valid command this long
+      stamp: host                   # RobotState.t: host (caller's clock) | device (board's clock)
+      counts_per_m: 100000.0        # calibration: leg encoder counts per metre
+      leg_offset: 0.0               # calibration: leg length at encoder count 0 (m)
+      loadcell_n_per_count: 0.001   # calibration: load cell N per ADC count
+      loadcell_bias: 50000.0        # calibration: load cell ADC counts at zero load (tare)
+      imu_scale: 0.001              # calibration: IMU m/s^2 per count
+      imu_bias: 0.0                 # calibration: IMU bias (m/s^2)
+      gravity: 9.81                 # local g for the IMU
+      sensors: estimated            # estimated (encoder, load cell, IMU) | ideal (emulator: true states)
+      contact_on: 5.0               # estimator: load cell N above which the toe is on the ground
+      contact_off: 2.0              # ... and below which it has left (hysteresis)
+      ground_model: compliant       # toe height in stance: compliant (from the load cell) | rigid (0)
+      ground_k: 10000.0             # compliant ground: stiffness (N/m)
+      ground_r: 40.0                # compliant ground: damping (N s/m)
+      leg_rate_tau: 0.002           # s: leg-rate low-pass (toe velocity in flight lags by this)
+      velocity_blend_tau: 0.02      # s: stance body velocity pulled to the leg kinematics
+      initial_toe_height: 0.0       # m: toe height if the robot starts in the air (a drop rig)
+    emulator:                       # hopper emulate / device_emulator: the board, emulated
+      transport: serial             # serial (a pty pair, prints the path) | udp (127.0.0.1)
+      udp_port: 0                   # 0: any free port (printed)
+      clock: free                   # free (own clock at timing.control_rate_hz) | sync (a period per command)
+      release: on_enable            # the robot is held until the motor is first enabled | at_start
+      encoder_counts_per_m: 100000.0
+      loadcell_n_per_count: 0.001
+      loadcell_bias: 50000.0
+      loadcell_noise: 0.2           # N, standard deviation
+      imu_scale: 0.001
+      imu_noise: 0.05               # m/s^2, standard deviation
+      imu_bias: 0.0
+      latency: 0.0                  # s, one way, both directions
+      drop_rate: 0.001              # share of frames lost, each direction
+      corrupt_rate: 0.001           # share of frames with one bit flipped, each direction
+      seed: 1
+      truth: ""                     # npz of the ground truth written at exit ("" : none)

@@ -9,6 +9,7 @@
 
   <exec_depend>hopper_msgs</exec_depend>
   <exec_depend>hopper_controller</exec_depend>
+  <exec_depend>hopper_hardware</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>

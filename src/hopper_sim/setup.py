@@ -12,6 +12,7 @@ EXECUTABLES = {
     "plant": "hopper_sim.nodes.plant:main",
     "recorder": "hopper_sim.nodes.recorder:main",
     "player": "hopper_sim.nodes.player:main",
+    "device_emulator": "hopper_sim.emulator.main:main",
 }
 SCRIPTS = ["hopper = hopper_sim.cli:main"]  # the venv's own command for the same nodes
 
@@ -28,7 +29,8 @@ setup(
         (f"share/{PACKAGE}/launch", [str(p.relative_to(HERE)) for p in sorted(HERE.glob("launch/*.py"))]),
     ],
     install_requires=[
-        "hopper_msgs", "hopper_controller", "numpy", "scipy", "matplotlib", "rosbags", "sympy", "tqdm",
+        "hopper_msgs", "hopper_controller", "hopper_hardware",
+        "numpy", "scipy", "matplotlib", "rosbags", "sympy", "tqdm",
     ],
     zip_safe=True,
     maintainer="hopper maintainers",

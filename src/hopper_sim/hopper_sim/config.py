@@ -10,6 +10,7 @@ from typing import Any
 
 from hopper_controller.controller import ControllerConfig
 from hopper_controller.params import AlphaParams, ControllerParams, ForceLimitParams, ImpedanceParams, ReferenceParams
+from hopper_hardware.params import HardwareParams
 from hopper_msgs.params import (
     NodeParams,
     ParamGroup,
@@ -21,6 +22,7 @@ from hopper_msgs.params import (
 )
 
 from .bag.params import BagParams
+from .emulator.params import EmulatorParams
 from .physics.params import BallParams, RobotParams, SimParams
 
 
@@ -40,6 +42,8 @@ class RunConfig:
     force_limit: ForceLimitParams = ForceLimitParams()
     node: NodeParams = NodeParams()
     bag: BagParams = BagParams()
+    hardware: HardwareParams = HardwareParams()
+    emulator: EmulatorParams = EmulatorParams()
 
     def controller_config(self) -> ControllerConfig:
         return ControllerConfig(self.timing, self.controller, self.impedance, self.alpha, self.force_limit)
