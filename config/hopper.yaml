@@ -93,9 +93,10 @@
       ground_model: compliant       # toe height in stance: compliant (from the load cell) | rigid (0)
       ground_k: 10000.0             # compliant ground: stiffness (N/m)
       ground_r: 40.0                # compliant ground: damping (N s/m)
-      leg_rate_tau: 0.002           # s: leg-rate low-pass (toe velocity in flight lags by this)
+      leg_rate_tau: 0.001           # s: leg-rate low-pass (toe velocity in flight lags by this)
       velocity_blend_tau: 0.02      # s: stance body velocity pulled to the leg kinematics
       initial_toe_height: 0.0       # m: toe height if the robot starts in the air (a drop rig)
+      initial_velocity: 0.0         # m/s at the first sample (0: at rest; the paper's hop: -4 pi A f)
     emulator:                       # hopper emulate / device_emulator: the board, emulated
       transport: serial             # serial (a pty pair, prints the path) | udp (127.0.0.1)
       udp_port: 0                   # 0: any free port (printed)

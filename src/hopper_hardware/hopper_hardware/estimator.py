@@ -21,7 +21,7 @@ device's time stamps (so a lost frame only makes one step longer):
 
 Latency: contact and positions have none beyond the sample; v_b in stance has none at high
 frequencies (IMU) and the blend's first-order lag only on the drift; l'_f (toe velocity in flight)
-lags by ``leg_rate_tau`` (2 ms by default) plus half a sample of the difference.
+lags by ``leg_rate_tau`` (1 ms by default) plus half a sample of the difference.
 """
 
 from __future__ import annotations
@@ -121,6 +121,7 @@ class StateEstimator:
             self.indent = max(force, 0.0) / p.ground_k
         self.z_t = -self.indent if self.contact else p.initial_toe_height
         self.z_b = self.z_t + leg
+        self.v_b = self.v_t = p.initial_velocity
         return self.state(force)
 
     def _stance(self, dt: float, force: float, raw_rate: float) -> None:

@@ -55,10 +55,12 @@ class HardwareParams(ParamGroup):
                               " ground_k, ground_r) or 'rigid' (z_t = 0)", choices=GROUND_MODELS)
     ground_k: float = param(10000.0, "Ground stiffness of the compliant model (N/m)", min=0.0, min_exclusive=True)
     ground_r: float = param(40.0, "Ground damping of the compliant model (N s/m)", min=0.0, min_exclusive=True)
-    leg_rate_tau: float = param(0.002, "Time constant (s) of the leg-rate low-pass (its latency)", min=0.0)
+    leg_rate_tau: float = param(0.001, "Time constant (s) of the leg-rate low-pass (its latency)", min=0.0)
     velocity_blend_tau: float = param(0.02, "Stance: time constant (s) with which the IMU-integrated body velocity"
                                       " is pulled to the leg kinematics", min=0.0, min_exclusive=True)
     initial_toe_height: float = param(0.0, "Toe height (m) if the robot starts in the air (a drop rig); standing: 0")
+    initial_velocity: float = param(0.0, "Body and toe velocity (m/s) at the first sample: 0 for a robot at rest;"
+                                    " the paper's hop starts at its first impact, -4 pi A f")
 
     def check(self) -> None:
         if self.contact_off >= self.contact_on:
