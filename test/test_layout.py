@@ -17,7 +17,7 @@ from pathlib import Path
 import pytest
 
 SRC = Path(__file__).resolve().parents[1] / "src"
-PACKAGES = ("hopper_msgs", "hopper_controller", "hopper_sim")
+PACKAGES = ("hopper_msgs", "hopper_hardware", "hopper_controller", "hopper_sim")
 ROS_MODULES = (
     "rclpy",
     "rcl_interfaces",
@@ -51,6 +51,8 @@ ROS_FREE = (
     "hopper_sim.system",
     "hopper_sim.closed_loop",
     "hopper_sim.config",
+    "hopper_hardware",
+    "hopper_sim.emulator",
 )
 NODES = ("hopper_sim.nodes", "hopper_controller.nodes")
 NOT_FROM_NODES = ("hopper_sim.cli", "hopper_sim.report", "hopper_sim.analysis")

@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-PACKAGES = ("hopper_msgs", "hopper_controller", "hopper_sim")
+PACKAGES = ("hopper_msgs", "hopper_hardware", "hopper_controller", "hopper_sim")
 
 
 def _setup_constant(pkg: str, name: str):

@@ -3,7 +3,8 @@
 Life cycle as :mod:`hopper_msgs.robot_interface` defines it; what each call does on the wire:
 
 * ``configure``: open the link, send SET_REPORT (sensors or, for 'ideal sensors', true states),
-  SET_WATCHDOG (``hardware.device_watchdog_timeout``) and ENABLE 0, wait for the first sample.
+  SET_WATCHDOG (``hardware.device_watchdog_timeout``) and ENABLE 0, wait for a sample that shows
+  the motor disabled (the same on every reconnect).
 * ``activate``: CLEAR_FAULT, then ENABLE 1; wait until the board reports the motor enabled.
 * ``read(now)``: drain the link, run every new sample through the estimator (in order, so the IMU
   is integrated over lost frames too), return the newest state. Waits at most ``sample_wait`` for a
@@ -111,8 +112,8 @@ class HardwareRobot(RobotInterface):
 
     def close(self) -> None:
         self.active = False
+        self.deactivate()
         if self.link is not None:
-            self.deactivate()
             self.link.close()
             self.link = None
 
@@ -135,6 +136,7 @@ class HardwareRobot(RobotInterface):
             self.counters["missed_samples"] += 1
         self._fresh = False
         if self.active and self._status & pr.FAULT_MASK:
+            self.active = False
             raise RobotInterfaceError(
                 f"{self._name()}: the board reports a fault ({pr.fault_text(self._status)}) and has disabled"
                 " the motor; activate clears it"
@@ -189,7 +191,8 @@ class HardwareRobot(RobotInterface):
                  pr.SetWatchdog(int(round(self.p.device_watchdog_timeout * 1e6))), pr.Enable(0))
         for msg in hello:
             self._send(msg)
-        if not self._wait(lambda: self._state is not None, timeout, resend=hello):
+        disabled = lambda: self._state is not None and not self._status & pr.Status.ENABLED  # noqa: E731
+        if not self._wait(disabled, timeout, resend=hello):
             name = self._name()
             self.link.close()
             self.link = None
