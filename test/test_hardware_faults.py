@@ -152,3 +152,18 @@ def test_no_board_on_the_port_is_one_clear_line(tmp_path):
     finally:
         os.close(master)
         os.close(slave)
+
+
+def test_hopper_emulate_prints_where_it_listens():
+    import subprocess
+    import sys
+
+    proc = subprocess.Popen([sys.executable, "-m", "hopper_sim.cli", "emulate", "--transport", "udp"],
+                            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+    try:
+        words = proc.stdout.readline().split()
+        assert words[:2] == ["device_emulator", "udp"] and words[2].startswith("127.0.0.1:")
+    finally:
+        proc.kill()
+        proc.wait()
+        proc.stdout.close()

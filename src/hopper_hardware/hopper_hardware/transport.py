@@ -58,8 +58,7 @@ class SerialTransport(Transport):
                 ready, _, _ = select.select([port.fileno()], [], [], max(timeout, 0.0))
                 if not ready:
                     return b""
-            port.timeout = 0
-            data = port.read(max(waiting, 4096))
+            data = port.read(max(waiting, 4096))  # timeout 0 (set once: setting it reconfigures the port)
             if not data and not waiting:
                 raise LinkError(f"{self.name}: device disconnected (readable but no data)")
             return data

@@ -14,7 +14,7 @@ import sys
 
 from hopper_msgs.params import ParamError
 
-VERBS = ("sim", "sweep", "run", "launch", "report", "bag", "analyze", "demo", "bondgraph")
+VERBS = ("sim", "sweep", "run", "launch", "report", "bag", "analyze", "demo", "bondgraph", "emulate")
 """Verb modules, in the order ``hopper --help`` lists them."""
 
 

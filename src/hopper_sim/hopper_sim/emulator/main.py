@@ -20,7 +20,7 @@ import numpy as np
 
 from hopper_hardware import protocol as pr
 
-from ..config import RunConfig, load_config
+from ..config import DEFAULT_PARAMS_FILE, RunConfig, load_config
 from .device import Device
 from .link import DeviceLink, LossyChannel, PtyLink, UdpLink
 
@@ -153,7 +153,8 @@ def main(argv: list[str] | None = None) -> int:
 
     args = build_parser().parse_args(argv)
     try:
-        cfg = load_config(args.params, args.set)
+        params = args.params or (DEFAULT_PARAMS_FILE if DEFAULT_PARAMS_FILE.exists() else None)
+        cfg = load_config(params, args.set)
     except ParamError as exc:
         print(f"device_emulator: error: {exc}", file=sys.stderr)
         return 2
