@@ -157,8 +157,10 @@ def test_no_board_on_the_port_is_one_clear_line(tmp_path):
 def test_hopper_emulate_prints_where_it_listens():
     import subprocess
     import sys
+    from pathlib import Path
 
-    proc = subprocess.Popen([sys.executable, "-m", "hopper_sim.cli", "emulate", "--transport", "udp"],
+    hopper = str(Path(sys.executable).parent / "hopper")
+    proc = subprocess.Popen([hopper, "emulate", "--transport", "udp"],
                             stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
     try:
         words = proc.stdout.readline().split()
