@@ -68,11 +68,11 @@ def round_trips(n: int, tmp: Path) -> None:
         robot = _driver(emu)
         robot.activate()
         trips = []
+        robot.read(0.0)
         for _ in range(n):
-            robot.read(0.0)
             t0 = time.perf_counter()
             robot.write(0.0)
-            robot.read(0.0)
+            robot.read(0.0)  # waits for the sample the command caused
             trips.append(time.perf_counter() - t0)
         robot.close()
     print(f"COMMAND -> its sample (sync)     {_pct(trips)}")

@@ -20,6 +20,8 @@ from hopper_sim.emulator.process import EmulatorProcess, start_emulator
 
 SAFE_WATCHDOG = 2.0
 """Device watchdog (s) for the tests that are not about it: a loaded machine may stall the host."""
+SAFE_READ_TIMEOUT = 1.0
+"""Read timeout (s) for the tests that are not about it: a loaded machine may stall the emulator."""
 
 
 @contextlib.contextmanager
@@ -38,8 +40,9 @@ def emulator(tmp_path: Path, values: dict[str, Any]) -> Iterator[EmulatorProcess
 def driver(emu: EmulatorProcess, **hardware: Any) -> Iterator[HardwareRobot]:
     """hopper_hw configured for ``emu``; closed on exit."""
     values = {k.split(".", 1)[1]: v for k, v in emu.hardware_values().items()}
-    params = HardwareParams(**({"stamp": "device", "device_watchdog_timeout": SAFE_WATCHDOG, "connect_timeout": 10.0}
-                               | values | hardware))
+    defaults = {"stamp": "device", "device_watchdog_timeout": SAFE_WATCHDOG, "connect_timeout": 10.0,
+                "read_timeout": SAFE_READ_TIMEOUT}
+    params = HardwareParams(**(defaults | values | hardware))
     robot = HardwareRobot()
     try:
         robot.configure({"hardware": params})

@@ -78,7 +78,8 @@ def test_a_killed_emulator_is_detected_and_reported_in_one_line(tmp_path, reconn
 
 
 def test_a_silent_link_times_out_and_reconnects_per_parameter(tmp_path):
-    with emulator(tmp_path, FREE) as emu, driver(emu, reconnect=True, reconnect_period=0.05) as robot:
+    hardware = {"reconnect": True, "reconnect_period": 0.05, "read_timeout": 0.02}
+    with emulator(tmp_path, FREE) as emu, driver(emu, **hardware) as robot:
         robot.activate()
         robot.read(time.monotonic())
         os.kill(emu.pid, signal.SIGSTOP)
