@@ -41,6 +41,9 @@ from hopper_sim.emulator.process import start_emulator
 
 DROP = {"scenario.name": "drop", "controller.mode": "force_limit"}
 HOP = {"scenario.name": "hop", "controller.mode": "force_limit"}
+CLOSED_LOOP_READ_TIMEOUT = 0.2
+"""The closed loops use 0.2 s instead of the default 20 ms: on a loaded shared machine the emulator
+process is sometimes not scheduled for more than 20 ms, which the default (rightly) reports as link lost."""
 
 
 def _driver(emu, **hw) -> HardwareRobot:
@@ -84,6 +87,7 @@ def _hw_run(values: dict, seconds: float, tmp: Path, **hw):
         hw.setdefault("initial_toe_height", cfg.scenario.drop_height)
     else:
         hw.setdefault("initial_velocity", -4 * math.pi * cfg.reference.amplitude * cfg.reference.frequency_hz)
+    hw.setdefault("read_timeout", CLOSED_LOOP_READ_TIMEOUT)
     truth_file = tmp / "truth.npz"
     with start_emulator({**values, "emulator.truth": str(truth_file)}) as emu:
         robot = _driver(emu, **hw)
@@ -111,7 +115,8 @@ def _apex(cfg, log) -> list[float]:
 def closed_loops(tmp: Path) -> None:
     losses = []
     for clock, delay in (("sync", 0), ("free", 1)):
-        print(f"== emulator clock {clock}: drop 0.08 m, force_limit, F_lim 60 N (simulator at command delay {delay})")
+        print(f"== emulator clock {clock}: drop 0.08 m, force_limit, F_lim 60 N (simulator at command delay {delay};"
+              f" hardware.read_timeout {CLOSED_LOOP_READ_TIMEOUT:g} s)")
         sim_cfg = load_config(None, values={**DROP, "timing.command_delay_samples": delay})
         print(f"{'simulator':<22} {_landing(sim_cfg, simulate(sim_cfg, 0.45))}")
         for sensors in ("estimated", "ideal"):
