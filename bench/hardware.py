@@ -62,13 +62,14 @@ def round_trips(n: int, tmp: Path) -> None:
     print("== round trip over the pty (emulated latency 0, losses 0)")
     quiet = {"emulator.drop_rate": 0.0, "emulator.corrupt_rate": 0.0, "emulator.truth": ""}
     with start_emulator({**quiet, "emulator.clock": "free"}) as emu:
-        robot = _driver(emu)
+        robot = _driver(emu, read_timeout=1.0)
         pings = [robot.ping(0.1) for _ in range(n)]
         robot.close()
     got = [p for p in pings if p is not None]
-    print(f"PING -> PONG (free clock)        {_pct(got)}, {n - len(got)} unanswered")
+    print(f"PING -> PONG (free clock)        {_pct(got)}, {n - len(got)} unanswered,"
+          f" {sum(p > 0.0005 for p in got) / max(len(got), 1) * 100:.1f} % over 0.5 ms")
     with start_emulator({**quiet, "emulator.clock": "sync"}) as emu:
-        robot = _driver(emu)
+        robot = _driver(emu, read_timeout=1.0)
         robot.activate()
         trips = []
         robot.read(0.0)
@@ -78,7 +79,8 @@ def round_trips(n: int, tmp: Path) -> None:
             robot.read(0.0)  # waits for the sample the command caused
             trips.append(time.perf_counter() - t0)
         robot.close()
-    print(f"COMMAND -> its sample (sync)     {_pct(trips)}")
+    print(f"COMMAND -> its sample (sync)     {_pct(trips)}, {sum(t > 0.02 for t in trips)} over 20 ms"
+          " (read_timeout 1 s here)")
 
 
 def _hw_run(values: dict, seconds: float, tmp: Path, **hw):
