@@ -10,6 +10,7 @@ from typing import Any
 
 from hopper_controller.controller import ControllerConfig
 from hopper_controller.params import AlphaParams, ControllerParams, ForceLimitParams, ImpedanceParams, ReferenceParams
+from hopper_hardware.params import HardwareParams
 from hopper_msgs.params import (
     NodeParams,
     ParamError,
@@ -23,6 +24,7 @@ from hopper_msgs.params import (
 )
 
 from .bag.params import BagParams
+from .emulator.params import EmulatorParams
 from .physics.params import BallParams, RobotParams, SimParams
 
 
@@ -43,6 +45,8 @@ class RunConfig:
     node: NodeParams = NodeParams()
     safety: SafetyParams = SafetyParams()
     bag: BagParams = BagParams()
+    hardware: HardwareParams = HardwareParams()
+    emulator: EmulatorParams = EmulatorParams()
 
     def __post_init__(self) -> None:
         """Cross-group checks: the robot must start inside its limiters."""

@@ -16,7 +16,7 @@ from hopper_msgs.params import ParamError
 
 from ..system.processes import LaunchError
 
-VERBS = ("sim", "sweep", "run", "launch", "report", "bag", "analyze", "demo", "bondgraph")
+VERBS = ("sim", "sweep", "run", "launch", "report", "bag", "analyze", "demo", "bondgraph", "emulate")
 """Verb modules, in the order ``hopper --help`` lists them."""
 
 
