@@ -33,6 +33,9 @@
     controller:
       mode: paper                   # paper (Eq. 25, literal) | alpha_fixed | force_limit
       alpha_fixed: 1.0
+      preflight: refuse             # stability pre-flight at start: refuse | warn | off
+      preflight_m_t: 1.0            # masses the pre-flight assumes (Table 1)
+      preflight_m_b: 1.3
     impedance:                      # Table 3
       mu_h: 4.0
       r_c: 100.0

@@ -33,12 +33,17 @@ WAIT_S = 60.0
 
 REALTIME_RATE_HZ = 250.0
 """Three Python nodes at 1 kHz saturate this 2-core machine (bench/nodes.py measures it), and a
-test client that falls behind loses samples; these tests check behaviour, not capacity, so they run
-the realtime mode at a rate the machine keeps up with."""
+test client that falls behind loses samples; these tests check behaviour (timers, watchdog, refusals),
+not capacity and not flight, so they run the realtime mode at a rate the machine keeps up with. At
+250 Hz with a realtime loop's one sample of delay the sampled loop is unstable (the controller's
+pre-flight refuses it by default; test_preflight checks that), so these runs say controller.preflight=warn:
+the robot here is a simulation used to test the node plumbing, not flown."""
 
 
 def realtime_config(*assignments: str):
-    return suite_config("node.mode=realtime", f"timing.control_rate_hz={REALTIME_RATE_HZ}", *assignments)
+    return suite_config(
+        "node.mode=realtime", f"timing.control_rate_hz={REALTIME_RATE_HZ}", "controller.preflight=warn", *assignments
+    )
 
 
 def test_realtime_nodes_run_on_their_timers_and_close_the_loop(node_set, ros_context, tmp_path):

@@ -44,6 +44,9 @@ class AlphaParams(ParamGroup):
 CONTROL_MODES = ("paper", "alpha_fixed", "force_limit")
 
 
+PREFLIGHT_ACTIONS = ("refuse", "warn", "off")
+
+
 @dataclass(frozen=True)
 class ControllerParams(ParamGroup):
     """Which control law runs. 'paper' is the literal Eq. 15-25 law and the default."""
@@ -56,6 +59,14 @@ class ControllerParams(ParamGroup):
         choices=CONTROL_MODES,
     )
     alpha_fixed: float = param(1.0, "alpha used by mode 'alpha_fixed'", min=0.0, max=1.0, dynamic=True)
+    preflight: str = param(
+        "refuse",
+        "Stability pre-flight of the sampled loop at start (hopper_controller.stability): 'refuse' an unstable"
+        " rate/delay/gains (exit 2), 'warn' loudly and run, or 'off'",
+        choices=PREFLIGHT_ACTIONS,
+    )
+    preflight_m_t: float = param(1.0, "Toe mass the pre-flight assumes (kg; Table 1 m_t)", min=0.0, min_exclusive=True)
+    preflight_m_b: float = param(1.3, "Body mass the pre-flight assumes (kg; Table 1 m_b)", min=0.0, min_exclusive=True)
 
 
 @dataclass(frozen=True)

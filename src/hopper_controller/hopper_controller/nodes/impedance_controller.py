@@ -26,7 +26,7 @@ from rclpy.node import Node
 from std_msgs.msg import Float64
 
 from hopper_msgs import contract as c
-from hopper_msgs.params import NodeParams, ParamGroup
+from hopper_msgs.params import NodeParams, ParamError, ParamGroup
 from hopper_msgs.ros import qos
 from hopper_msgs.ros.clock import follow_plant_clock
 from hopper_msgs.ros.conversions import (
@@ -43,6 +43,7 @@ from hopper_msgs.ros.runtime import EXIT_FAILED, NodeFinished, run_node
 from hopper_msgs.types import ControlOutput, RobotState, ToeReference
 
 from ..controller import ControllerConfig, HopperController
+from ..stability import preflight
 
 STATE_TYPES = (PoseStamped, TwistStamped, PoseStamped, TwistStamped, WrenchStamped)
 REFERENCE_TYPES = (PoseStamped, TwistStamped)
@@ -86,6 +87,7 @@ class ControllerNode(Node):
         self._publish_params = join_run(self, c.CONTROLLER_PARAMETERS, values)
         watch_groups(self, [cls for cls in GROUPS if cls.PREFIX in RUNTIME], self._on_params)
         self.lockstep = values["node"].mode == "lockstep"
+        self._preflight(values)
         self.max_ref_skew = values["node"].command_timeout
         follow_plant_clock(self, always=self.lockstep)
         self._cmd_pub = self.create_publisher(WrenchStamped, c.MOTOR_COMMAND, qos.COMMAND)
@@ -104,6 +106,24 @@ class ControllerNode(Node):
             period = values["timing"].period
             self.create_timer(period, self._tick, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f"mode '{values['controller'].mode}', {values['node'].mode}")
+
+    def _preflight(self, values: dict) -> None:
+        """Refuse (or warn about) a rate, delay and gains whose sampled loop is unstable. A realtime loop has
+        at least one sample of delay, whatever timing.command_delay_samples says."""
+        ctrl, timing = values["controller"], values["timing"]
+        if ctrl.preflight == "off":
+            return
+        delay = timing.command_delay_samples if self.lockstep else max(1, timing.command_delay_samples)
+        check = preflight(values["impedance"], ctrl, ctrl.preflight_m_t, ctrl.preflight_m_b,
+                          timing.control_rate_hz, delay)
+        if check.stable:
+            self.get_logger().info(f"pre-flight: {check.describe()}")
+        elif ctrl.preflight == "refuse":
+            raise ParamError(
+                f"parameter 'timing.control_rate_hz': {check.describe()} (controller.preflight=warn runs it anyway)"
+            )
+        else:
+            self.get_logger().error(f"pre-flight: {check.describe()}: the robot would not be controlled")
 
     def _on_params(self, changed: dict[str, ParamGroup]) -> None:
         self.controller.update(**{self.field_of[p]: g for p, g in changed.items()})

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 from ..analysis.metrics import format_table, run_metrics
@@ -40,6 +41,7 @@ def run(args: argparse.Namespace) -> int:
     if cfg.scenario.name == "ball":
         return _run_ball(cfg, args)
     check_outputs(args)
+    warn_unstable(cfg)
     log = simulate(cfg)
     refuse_non_finite(log)
     r = cfg.robot
@@ -66,6 +68,19 @@ def check_outputs(args: argparse.Namespace) -> None:
         output_path(args.metrics_json, "--metrics-json")
     if args.figures:
         output_path(args.figures, "--figures", directory=True)
+
+
+def warn_unstable(cfg: RunConfig) -> None:
+    """The controller node's pre-flight, with the simulated robot's masses: offline, an unstable loop is
+    simulated (to study it) but said loudly."""
+    from hopper_controller.stability import preflight
+
+    if cfg.controller.preflight == "off":
+        return
+    check = preflight(cfg.impedance, cfg.controller, cfg.robot.m_t, cfg.robot.m_b, cfg.timing.control_rate_hz,
+                      cfg.timing.command_delay_samples)
+    if not check.stable:
+        print(f"hopper sim: warning: {check.describe()}; the controller node would refuse it", file=sys.stderr)
 
 
 def refuse_non_finite(log) -> None:
