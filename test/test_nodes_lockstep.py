@@ -49,7 +49,8 @@ def run_to_end(client, nodes, n: int) -> None:
     "assignments",
     [
         ("scenario.name=hop", "controller.mode=paper", "sim.duration=0.6"),
-        ("scenario.name=drop", "controller.mode=force_limit", "timing.command_delay_samples=2", "sim.duration=0.35"),
+        ("scenario.name=drop", "controller.mode=force_limit", "timing.command_delay_samples=2", "sim.duration=0.35",
+         "controller.preflight=warn"),  # unstable at 1 kHz with 2 samples (test_preflight); equality holds anyway
     ],
     ids=["hop-paper", "drop-force_limit-delay2"],
 )

@@ -178,7 +178,8 @@ def test_a_stale_reference_gives_no_command(node_set, ros_context, tmp_path):
         limit_ns = round((cfg.node.command_timeout + cfg.timing.period) * 1e9)
         assert max(client.state[c.TOE_FORCE]) > 10 * limit_ns  # the plant ran on meanwhile
         assert [ns for ns in client.command if ns > limit_ns] == []
-        assert "is stale for the state" in node_log(node_set, "controller")
+        logged = lambda: "is stale for the state" in node_log(node_set, "controller")  # noqa: E731
+        assert client.spin_until(logged, 10.0), node_log(node_set, "controller")  # its log is read by a thread
         stream_reference(lambda: max(client.state[c.TOE_FORCE]) * 1e-9, 1.0)  # a current reference
         assert [ns for ns in client.command if ns > limit_ns], node_log(node_set, "controller")
     finally:
