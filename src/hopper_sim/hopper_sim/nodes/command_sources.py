@@ -8,6 +8,9 @@ from rclpy.node import Node
 
 LOOKUP_PERIOD_S = 0.05
 """An unknown GID triggers at most one graph lookup per this many seconds (a flood of them costs little)."""
+UNKNOWN_NODE = "_NODE_NAME_UNKNOWN_"
+"""The graph's node name for an endpoint whose node it has not learnt yet (rmw_dds_common: the endpoint
+came by DDS discovery, the participant's ``ros_discovery_info`` not yet; across hosts that takes a while)."""
 
 
 def gid_of(info: dict | None) -> bytes | None:
@@ -28,6 +31,8 @@ class CommandSources:
 
     def refresh(self) -> None:
         for info in self.node.get_publishers_info_by_topic(self.topic):
+            if info.node_name == UNKNOWN_NODE:
+                continue  # not cached: looked up again, so the name is found once the graph knows it
             ns = info.node_namespace.rstrip("/")
             self.names[bytes(info.endpoint_gid)] = f"{ns}/{info.node_name}"
         self._looked_up = time.monotonic()
