@@ -131,6 +131,7 @@ class Hosts:
         self.switch: str | None = None
         self.wire: subprocess.Popen | None = None
         self.wire_log: list[str] = []
+        self.closed = False
         try:
             self._build(wire, seed)
         except BaseException:
@@ -216,6 +217,9 @@ class Hosts:
 
     def close(self) -> None:
         """Stop the wire, delete every namespace (their links go with them) and any root link left."""
+        if self.closed:
+            return
+        self.closed = True
         if self.wire is not None:
             with contextlib.suppress(OSError, ValueError):
                 assert self.wire.stdin is not None
@@ -268,15 +272,18 @@ class HostNodeSet(NodeSet):
     """Nodes started inside their host's namespace: ``placement`` maps a node name to a role."""
 
     def __init__(self, hosts: Hosts, placement: Mapping[str, str], domain: int, how: str = "static",
-                 out=None) -> None:
+                 extra: Mapping[str, str] | None = None, out=None) -> None:
+        """``how``: :func:`discovery_env`; ``extra``: more environment for every node (e.g. a Fast DDS profile)."""
         super().__init__(env=ros_env(domain), out=out)
         self.hosts = hosts
         self.placement = dict(placement)
         self.how = how
+        self.extra = dict(extra or {})
 
     def start(self, name: str, command: Sequence[str]):
         role = self.placement[name]
-        return super().start(name, self.hosts.command(role, command, discovery_env(self.hosts, role, self.how)))
+        env = {**discovery_env(self.hosts, role, self.how), **self.extra}
+        return super().start(name, self.hosts.command(role, command, env))
 
 
 class Lab:
@@ -294,8 +301,9 @@ class Lab:
         self.made.append(h)
         return h
 
-    def nodes(self, hosts: Hosts, placement: Mapping[str, str], how: str = "static") -> HostNodeSet:
-        ns = HostNodeSet(hosts, placement, self.domain, how)
+    def nodes(self, hosts: Hosts, placement: Mapping[str, str], how: str = "static",
+              extra: Mapping[str, str] | None = None) -> HostNodeSet:
+        ns = HostNodeSet(hosts, placement, self.domain, how, extra)
         self.node_sets.append(ns)
         return ns
 
