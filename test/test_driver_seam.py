@@ -131,3 +131,21 @@ def test_the_driver_gets_its_own_parameters_and_the_watchdog_holds_zero(node_set
     node_set.stop("plant")
     plant_log = node_log(node_set, "plant")
     assert "backend 'fake'" in plant_log and "unknown parameter" not in plant_log
+
+
+def test_the_plant_publishes_diagnostics(node_set, tmp_path, commander):
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+
+    got: list = []
+    commander.node.create_subscription(DiagnosticArray, "/diagnostics", lambda m: got.extend(m.status), 10)
+    _fake_plant(node_set, tmp_path)
+    assert commander.spin_until(lambda: any(s.name == "/hopper/plant" for s in got), WAIT_S, node_set)
+    _command(commander, 1e6, 1.5)  # refused? no: clamped; then nothing: the watchdog trips
+    commander.spin_until(lambda: False, 2.5)
+    status = [s for s in got if s.name == "/hopper/plant"][-1]
+    values = {kv.key: kv.value for kv in status.values}
+    assert status.hardware_id == "fake" and values["backend"] == "fake" and values["backend_active"] == "True"
+    assert values["mode"] == "realtime" and float(values["control_rate_hz"]) == 250.0
+    assert int(values["periods"]) > 100 and int(values["watchdog_trips"]) >= 1
+    assert {"latency_p50_ms", "latency_p99_ms", "late", "missed", "refused_total"} <= set(values)
+    assert status.level == DiagnosticStatus.WARN and "no valid motor command" in status.message

@@ -37,6 +37,7 @@ from hopper_msgs.ros.conversions import (
     to_stamp,
     wrench,
 )
+from hopper_msgs.ros.diagnostics import OK, WARN, Status, publish_diagnostics
 from hopper_msgs.ros.params import declare_and_read, watch_groups
 from hopper_msgs.ros.peers import HOW_TO_SEPARATE, join_run
 from hopper_msgs.ros.runtime import EXIT_FAILED, NodeFinished, run_node
@@ -105,17 +106,22 @@ class ControllerNode(Node):
         if not self.lockstep:
             period = values["timing"].period
             self.create_timer(period, self._tick, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self._skew_refusals = 0
+        publish_diagnostics(self, "controller", self._diagnostics)
         self.get_logger().info(f"mode '{values['controller'].mode}', {values['node'].mode}")
 
     def _preflight(self, values: dict) -> None:
         """Refuse (or warn about) a rate, delay and gains whose sampled loop is unstable. A realtime loop has
         at least one sample of delay, whatever timing.command_delay_samples says."""
         ctrl, timing = values["controller"], values["timing"]
+        self.values_timing = f"{timing.control_rate_hz:g} Hz, delay {timing.command_delay_samples}"
+        self.preflight_text = "off"
         if ctrl.preflight == "off":
             return
         delay = timing.command_delay_samples if self.lockstep else max(1, timing.command_delay_samples)
         check = preflight(values["impedance"], ctrl, ctrl.preflight_m_t, ctrl.preflight_m_b,
                           timing.control_rate_hz, delay)
+        self.preflight_text = check.describe()
         if check.stable:
             self.get_logger().info(f"pre-flight: {check.describe()}")
         elif ctrl.preflight == "refuse":
@@ -171,6 +177,19 @@ class ControllerNode(Node):
         self.states.drop_before(ns)
         self.refs.drop_before(ns)
 
+    def _diagnostics(self) -> Status:
+        """/diagnostics: the law's mode, the pre-flight, samples answered, stale references."""
+        values = {
+            "mode": self.controller.config.controller.mode,
+            "timing": self.values_timing,
+            "preflight": self.preflight_text,
+            "last_sample_s": f"{self.last_ns * 1e-9:.6f}" if self.last_ns >= 0 else "none",
+            "alpha": f"{self.last.alpha:.4f}" if self.last is not None else "none",
+            "stale_reference_ticks": self._skew_refusals,
+        }
+        level = WARN if "UNSTABLE" in self.preflight_text else OK
+        return Status(level, self.preflight_text if level == WARN else "running", values)
+
     def _time_went_back(self, ns: int) -> None:
         reason = (
             f"lockstep state stamped {ns * 1e-9:.6f} s after the sample of {self.last_ns * 1e-9:.6f} s was answered:"
@@ -189,6 +208,7 @@ class ControllerNode(Node):
         if ns <= self.last_ns:
             return
         if abs(st.t - ref.t) > self.max_ref_skew:
+            self._skew_refusals += 1
             self.get_logger().warning(
                 f"reference at {ref.t:.3f} s is stale for the state at {st.t:.3f} s: no command",
                 throttle_duration_sec=1.0,

@@ -93,6 +93,10 @@ def run_node(name: str, factory: Callable[[], Node], argv: Sequence[str] | None 
             return EXIT_FAILED
         except NodeFinished as done:
             return done.code
+        except Exception as exc:  # e.g. rcl cannot create the node (DDS security requested but not built in)
+            first = str(exc).splitlines()[0] if str(exc) else ""
+            rclpy.logging.get_logger(name).fatal(f"cannot start: {type(exc).__name__}: {first}")
+            return EXIT_FAILED
         executor.add_node(node)
         code = _spin(executor, stop)
         return code

@@ -50,6 +50,13 @@ class LoopStats:
             self.missed += 1
         self._previous = last_stamp_ns
 
+    def latency_ms(self) -> tuple[float, float] | None:
+        """Command latency p50, p99 (ms) so far, or None before the first answered sample."""
+        if not self.latencies:
+            return None
+        p50, p99 = np.percentile(np.array(self.latencies[-5000:]) * 1e3, [50, 99])
+        return float(p50), float(p99)
+
     def summary(self) -> str:
         if not self.latencies:
             return f"realtime loop: {self.periods} periods, no commands answered"

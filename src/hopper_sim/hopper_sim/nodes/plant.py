@@ -38,6 +38,7 @@ from hopper_msgs.params import NodeParams, ParamError, ParamGroup, SafetyParams,
 from hopper_msgs.robot_interface import RobotInterface, backend_class
 from hopper_msgs.ros import qos
 from hopper_msgs.ros.conversions import from_stamp, stamp_ns, state_messages, to_stamp, wrench
+from hopper_msgs.ros.diagnostics import ERROR, OK, WARN, Status, publish_diagnostics
 from hopper_msgs.ros.params import declare_and_read
 from hopper_msgs.ros.peers import HOW_TO_SEPARATE, join_run
 from hopper_msgs.ros.runtime import EXIT_FAILED, NodeFinished, run_node
@@ -125,6 +126,8 @@ class PlantNode(Node):
         else:
             self._stale = True
             self.create_timer(self.period, self._tick, clock=wall)
+        self._watchdog_trips = 0
+        publish_diagnostics(self, node.backend, self._diagnostics)
         self.get_logger().info(
             f"{node.mode} at {self.cfg.timing.control_rate_hz:g} Hz, backend '{node.backend}', "
             f"scenario '{self.cfg.scenario.name}'" + (f", {self._samples} samples" if self.lockstep else "")
@@ -234,6 +237,29 @@ class PlantNode(Node):
                 f"{', '.join(self.sources.publishers())}; only the controller's are applied"
             )
 
+    def _diagnostics(self) -> Status:
+        """/diagnostics: loop rate, latency, late and missed periods, watchdog trips, refusals by reason."""
+        values: dict[str, object] = {
+            "mode": self.cfg.node.mode,
+            "control_rate_hz": self.cfg.timing.control_rate_hz,
+            "backend": self.cfg.node.backend,
+            "backend_active": self._active,
+            "robot_time_s": f"{self.state.t:.6f}",
+            "refused_total": self.gate.refused_total,
+            **{f"refused_{reason}": n for reason, n in sorted(self.gate.refused.items())},
+        }
+        level, message = OK, "running"
+        if not self.lockstep:
+            values |= {"periods": self.stats.periods, "late": self.stats.late, "missed": self.stats.missed,
+                       "watchdog_trips": self._watchdog_trips}
+            if (lat := self.stats.latency_ms()) is not None:
+                values |= {"latency_p50_ms": f"{lat[0]:.3f}", "latency_p99_ms": f"{lat[1]:.3f}"}
+            if self._stale:
+                level, message = WARN, f"no valid motor command for {self.cfg.node.command_timeout:g} s: 0 N"
+        if not self._active:
+            level, message = ERROR, "robot inactive: motor at 0 N"
+        return Status(level, message, values)
+
     def _fail(self, reason: str) -> None:
         """End the run with an error (exit 1): one line that says what was found and what to do."""
         self.get_logger().error(reason)
@@ -300,6 +326,8 @@ class PlantNode(Node):
             )
         elif self._stale:
             self.get_logger().info("motor commands received: control active")
+        if stale and not self._stale:
+            self._watchdog_trips += 1
         self._stale = stale
         self.stats.tick(stamp_ns(to_stamp(t)))
         self._apply(self.gate.force_at(t))
