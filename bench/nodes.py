@@ -51,7 +51,8 @@ def lockstep_rtf(ctx: Context, duration: float, tmp: Path) -> None:
 
 
 def realtime_latency(ctx: Context, duration: float, tmp: Path, rate_hz: float) -> None:
-    cfg = suite_config("node.mode=realtime", f"timing.control_rate_hz={rate_hz}")
+    # capacity, not flight: the pre-flight would refuse the rates below 737 Hz (one sample of delay)
+    cfg = suite_config("node.mode=realtime", f"timing.control_rate_hz={rate_hz}", "controller.preflight=warn")
     client = ContractClient(ctx, "bench_realtime", topics=(c.APPLIED_FORCE,))
     try:
         with NodeSet(env=ros_env(int(os.environ["ROS_DOMAIN_ID"])), out=None) as nodes:

@@ -85,7 +85,10 @@ def lockstep(label, impair, placement, extra, domain: int, tmp: Path, duration: 
 
 
 def realtime(label, impair, placement, extra, domain: int, tmp: Path, duration: float, rate: float) -> str:
-    cfg = suite_config("node.mode=realtime", f"timing.control_rate_hz={rate}", f"bag.output={tmp / 'rt_bag'}")
+    cfg = suite_config(  # capacity, not flight: controller.preflight=warn (250 Hz is refused otherwise)
+        "node.mode=realtime", f"timing.control_rate_hz={rate}", "controller.preflight=warn",
+        f"bag.output={tmp / 'rt_bag'}",
+    )
     params = write_params_file(cfg, tmp / "rt_params.yaml")
     hosts, nodes = setup(impair, placement, extra, domain)
     try:

@@ -33,7 +33,7 @@ import numpy as np
 import pytest
 from netns_helpers import Hosts, Lab, lab_fixture  # noqa: F401 (fixture)
 from ros_helpers import REPO, ros_domain_fixture, suite_config  # noqa: F401 (fixture)
-from test_nodes_realtime import REALTIME_RATE_HZ
+from test_nodes_realtime import realtime_config as local_realtime_config
 
 from hopper_sim.bag.reader import TYPESTORE, custom_data, iter_messages, open_reader, read_run
 from hopper_sim.closed_loop import simulate
@@ -63,7 +63,8 @@ def lockstep_config(*assignments: str) -> RunConfig:
 
 
 def realtime_config(*assignments: str) -> RunConfig:
-    return suite_config("node.mode=realtime", f"timing.control_rate_hz={REALTIME_RATE_HZ}", *assignments)
+    """As the local realtime tests: 250 Hz with controller.preflight=warn (plumbing, not flight)."""
+    return local_realtime_config(*assignments)
 
 
 def log(nodes: NodeSet, name: str) -> str:
