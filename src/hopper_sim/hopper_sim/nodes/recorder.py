@@ -2,7 +2,7 @@
 
 * Subscribes as serialized messages (``raw=True``): the CDR bytes go to the bag untouched.
 * QoS per topic from the contract (the publishers' profiles: RELIABLE, and TRANSIENT_LOCAL for the
-  latched diagnostics), with a deep queue (:data:`MIN_DEPTH`) so a busy recorder drops nothing at 1 kHz.
+  latched diagnostics), with KEEP_ALL readers so a busy recorder drops nothing at 1 kHz.
 * Receive stamps on the node clock (simulated time when ``use_sim_time`` is set).
 * Parameters: group ``bag`` (:class:`~hopper_sim.bag.params.BagParams`); every other group of the
   run is declared too, so the same params file sets them, and recorded as JSON in the bag's
@@ -140,8 +140,12 @@ class RecorderNode(Node):
 
     @staticmethod
     def _qos(spec: c.QosSpec) -> QoSProfile:
-        """The publisher's profile with a deep reader queue (:data:`MIN_DEPTH`)."""
-        return qos.profile(dataclasses.replace(spec, depth=max(spec.depth, MIN_DEPTH)))
+        """The publisher's profile with a KEEP_ALL reader: DDS acknowledges every sample as it arrives, however
+        far this Python process is behind. A KEEP_LAST reader (depth 1000, as before) overwrites the oldest
+        unprocessed samples when a loaded machine starves the recorder for more than its depth, which
+        leaves a gap in the middle of the bag: a likely cause (not proven) of a gap seen under load. The
+        writers' KEEP_LAST 100 history still bounds how long the recorder's DDS threads may stall."""
+        return qos.profile(dataclasses.replace(spec, history="keep_all", depth=max(spec.depth, MIN_DEPTH)))
 
     def _callback(self, name: str, relative: str, msgtype: str):
         parameters = relative in c.PARAMETER_TOPICS
