@@ -6,7 +6,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.hopper-installed
 PKGS   := src/hopper_msgs src/hopper_controller src/hopper_sim
 
-.PHONY: venv test lint pytest demo sim bench clean
+.PHONY: venv test lint pytest demo sim bench mutation clean
 
 venv: $(STAMP)
 
@@ -19,7 +19,7 @@ $(STAMP): requirements.txt requirements.lock venv-scripts.cfg $(foreach p,$(PKGS
 test: venv lint pytest
 
 lint: venv
-	$(BIN)/ruff check src test bench
+	$(BIN)/ruff check src test bench mutation
 
 pytest: venv
 	$(BIN)/python -m pytest -q test
@@ -32,6 +32,10 @@ sim: venv
 
 bench: venv
 	$(BIN)/python bench/offline_loop.py
+
+# Mutation testing of the ROS-free core (mutmut, fast tests only; ~10-20 min on 2 cores). Not part of `make test`.
+mutation: venv
+	nice -n 10 $(BIN)/python mutation/run.py
 
 clean:
 	rm -rf $(VENV) build install log out runs
