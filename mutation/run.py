@@ -74,6 +74,8 @@ FAST_TESTS = (
     "test_metrics_limiters.py",
 )
 """Fast, in-process test files (DDS, bag, CLI-subprocess and report tests are left out)."""
+HELPERS = ("reference_motion.py",)
+"""Modules of test/ that the selected test files import."""
 
 KILLED = {1: "killed", 3: "killed"}
 TIMEOUT = {24, -24, 36, 152, 255}
@@ -87,7 +89,7 @@ def stage(tests: tuple[str, ...]) -> None:
     for pkg in PACKAGES:
         shutil.copytree(ROOT / "src" / pkg / pkg, STAGE / "src" / pkg, ignore=ignore)
     present = [name for name in tests if (ROOT / "test" / name).is_file()]
-    for name in present:
+    for name in (*present, *HELPERS):
         shutil.copy2(ROOT / "test" / name, STAGE / "test" / name)
     only = ", ".join(f'"src/{m}"' for m in MODULES)
     selection = ", ".join(f'"test/{name}"' for name in present)
