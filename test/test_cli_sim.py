@@ -36,7 +36,7 @@ def _params_file(tmp_path: Path, body: str) -> Path:
 )
 def test_bad_params_file_gives_one_line_naming_the_key(tmp_path, body, key):
     proc = _hopper("sim", "--duration", "0.1", "--params", str(_params_file(tmp_path, body)))
-    assert proc.returncode != 0
+    assert proc.returncode == 2  # README: a bad parameter is one line on stderr and exit code 2
     assert "Traceback" not in proc.stderr
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1, proc.stderr
@@ -51,7 +51,7 @@ def test_bad_set_and_missing_file_are_one_line_errors(tmp_path):
         (["--params", str(tmp_path / "nope.yaml")], "nope.yaml"),
     ]:
         proc = _hopper("sim", "--duration", "0.1", *args)
-        assert proc.returncode != 0
+        assert proc.returncode == 2, proc.stderr
         assert "Traceback" not in proc.stderr
         assert len(proc.stderr.strip().splitlines()) == 1
         assert needle in proc.stderr
