@@ -230,12 +230,23 @@ def report(counts: dict[str, Counter], unlisted: list[tuple[str, str, list[str]]
     return 1 if unlisted or failed else 0
 
 
+def try_mutant(name: str, tests: list[str]) -> int:
+    """Run ``tests`` (pytest node ids under test/) against one mutant of the last run (exit code of pytest)."""
+    mutants = STAGE / "mutants"
+    env = os.environ | {"MUTANT_UNDER_TEST": name, "PYTHONPATH": str(mutants / "src"), "PYTHONDONTWRITEBYTECODE": "1"}
+    cmd = [sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider", *tests]
+    return subprocess.run(cmd, cwd=mutants, env=env, check=False).returncode
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--max-children", type=int, default=2, help="parallel mutant workers (default 2)")
     ap.add_argument("--tests", nargs="+", default=FAST_TESTS, help="test files of test/ to run (default: the fast set)")
     ap.add_argument("--report-only", action="store_true", help="re-read the last run in out/mutation, no new run")
+    ap.add_argument("--try", dest="mutant", metavar="NAME", help="run --tests (node ids) on one mutant of the last run")
     args = ap.parse_args(argv)
+    if args.mutant:
+        return try_mutant(args.mutant, [t if t.startswith("test/") else f"test/{t}" for t in args.tests])
     if not args.report_only:
         stage(tuple(args.tests))
         run_mutmut(args.max_children)

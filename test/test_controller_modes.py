@@ -193,3 +193,21 @@ def test_drop_reference_at_the_touchdown_instant_and_the_scenario_dispatch():
     hop = ScenarioParams(name="hop", drop_height=0.2, g=9.81)
     assert toe_reference(0.1, hop, ref) == hop_reference(0.1, ref)
     assert drop_reference(0.3, ScenarioParams(name="drop", drop_height=0.2, g=0.0)) == ToeReference(0.3, 0.2, -0.0)
+
+
+def test_hop_reference_switch_instants_stay_exact_in_long_runs():
+    """At t = 1e5 s (10^5 periods) the phase is reduced modulo one period first, so t is still a
+    touchdown instant: swi = 1, y = 0, y' = -4 pi A f (sin(2 pi 1e5 + pi) would round to ~1e-11)."""
+    ref = ReferenceParams(amplitude=0.2)
+    for k in (100000, 100001, 123457, 99999, 250001):
+        r = hop_reference(float(k), ref)
+        assert r.z == pytest.approx(0.0, abs=1e-12) and r.v == pytest.approx(-4 * math.pi * 0.2, rel=1e-12), k
+    assert hop_reference(100000.25, ref).z == 0.0 and hop_reference(100000.75, ref).z == pytest.approx(0.4)
+
+
+def test_drop_reference_lands_under_weak_gravity():
+    """g = 0.5 m/s^2: the reference still lands at sqrt(2 h / g) and then rests on the ground."""
+    sc = ScenarioParams(name="drop", drop_height=0.1, g=0.5)
+    t_td = math.sqrt(2 * 0.1 / 0.5)
+    assert drop_reference(0.99 * t_td, sc).z > 0.0
+    assert drop_reference(1.01 * t_td, sc) == ToeReference(1.01 * t_td, 0.0, 0.0)

@@ -144,7 +144,55 @@ def test_contacts_closer_than_20_ms_are_one_landing(gap, count):
     z_t = np.full(300, 0.05)
     z_t[50:100] = 0.0
     z_t[100 + gap : 150 + gap] = 0.0
-    assert len(_metrics(_run(300, z_t=z_t)).landings) == count
+    landings = _metrics(_run(300, z_t=z_t)).landings
+    assert len(landings) == count
+    assert landings[0].touchdown_s == pytest.approx(0.050)  # a merged landing starts at its first contact
+    assert landings[-1].liftoff_s == pytest.approx(0.150 + gap * DT)
+
+
+def test_coarse_sampling_never_merges_contacts_a_sample_apart():
+    """At 20 Hz (dt = 50 ms > MIN_FLIGHT_S) one flight sample is 50 ms of flight: two landings."""
+    t = np.arange(12) * 0.05
+    z_t = np.array([0.1, 0.0, 0.0, 0.1, 0.0, 0.0, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1])
+    m = _metrics(_run(12, t=t, z_t=z_t))
+    assert [lg.touchdown_s for lg in m.landings] == pytest.approx([0.05, 0.2])
+
+
+def test_runs_of_one_and_two_samples():
+    """One sample: no time step (dt taken as 1 s), a landing of one sample; two samples on the ground
+    at 1 kHz: 2 ms of contact, shorter than the 10 ms transient, so no controlled part."""
+    one = _metrics(_run(1, z_t=np.zeros(1), f_contact=np.full(1, 7.0)))
+    assert [(lg.touchdown_s, lg.peak_n, lg.liftoff_s) for lg in one.landings] == [(0.0, 7.0, None)]
+    two = _metrics(_run(2, z_t=np.zeros(2), f_contact=np.full(2, 7.0), v_b=-np.ones(2)))
+    assert two.landings[0].controlled_max_n is None and two.landings[0].body_stopped_s is None
+
+
+def test_body_already_stopped_when_the_window_opens():
+    """v_b >= 0 from before touchdown + 10 ms: the controlled part is the single sample at touchdown
+    + 10 ms (its force), and body_stopped is that sample's time."""
+    sig = _landing_run()
+    sig["v_b"] = np.zeros(200)
+    sig["f_contact"][60], sig["f_contact"][61] = 61.0, 90.0
+    (lg,) = _metrics(sig).landings
+    assert (lg.controlled_max_n, lg.body_stopped_s) == (61.0, pytest.approx(0.060))
+
+
+def test_contact_of_exactly_the_transient_length_has_no_controlled_part():
+    """A 10 ms contact ends where its controlled part would begin: controlled max None, not the force
+    of the next (flight) sample."""
+    z_t = np.full(200, 0.05)
+    z_t[50:60] = 0.0
+    (lg,) = _metrics(_run(z_t=z_t, v_b=-np.ones(200))).landings
+    assert lg.controlled_max_n is None and lg.liftoff_s == pytest.approx(0.060)
+
+
+def test_flights_a_single_contact_sample_apart_are_two_flights():
+    """Two complete flights separated by one ground sample each have their apex."""
+    z_t = np.zeros(120)
+    z_t[10:40] = np.linspace(0.01, 0.3, 30)
+    z_t[41:80] = np.linspace(0.2, 0.01, 39)
+    m = _metrics(_run(120, z_t=z_t))
+    assert m.hop_apex_m == pytest.approx([0.3, 0.2])
 
 
 def test_contact_tolerance_is_one_nanometre():
@@ -205,8 +253,8 @@ def test_table_prints_every_field():
     m = Metrics(
         landings=[Landing(0.0, 0.25, 101.25, 60.04, 0.0781), Landing(1.0, None, 99.0, None, None)],
         alpha_min=0.12345,
-        toe_rms_m=0.00123,
-        toe_rms_flight_m=0.0004,
+        toe_rms_m=0.0199,
+        toe_rms_flight_m=0.0099,
         hop_apex_m=[0.4, 0.3995],
         body_apex_m=[0.9, 0.9],
         limiter_hit=True,
@@ -219,7 +267,7 @@ def test_table_prints_every_field():
             "      1       0.000    101.2             60.0          0.078",
             "      2       1.000     99.0                -              -",
             "alpha min          0.1235",
-            "toe RMS error      1.23 mm (in flight 0.40 mm)",
+            "toe RMS error      19.90 mm (in flight 9.90 mm)",
             "hop apex (toe)     0.400, 0.400 m",
             "limiter hit        yes",
             "landing_force_max_N 60.040",

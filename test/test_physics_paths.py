@@ -88,6 +88,10 @@ def _check_plant_against_reference(plant: HopperPlant, mass: str, stop: RefStop,
         assert plant.limiter_hit == (engaged and is_limiter), k
         ground = stop.force(z, v) if not is_limiter and stop.engaged(z, v) else 0.0
         assert plant.sample().f_contact == pytest.approx(ground, abs=1e-6), k
+        assert plant.ground_force() == pytest.approx(ground, abs=1e-6), k
+        seg = states[k * SUB : (k + 1) * SUB]
+        peak = max((abs(stop.force(*zv)) for zv in seg if stop.engaged(*zv)), default=0.0) if not is_limiter else 0.0
+        assert plant.peak_force == pytest.approx(peak, rel=1e-9, abs=1e-9), k  # ground only (starts engaged)
     assert len(switches) >= 1  # the mass engaged the stop (and, for these cases, left it again)
 
 
@@ -116,6 +120,11 @@ def test_each_stop_acts_with_its_own_spring_damper_and_flag(law, mass, which, z0
     init[mass] = (z0, v0)
     plant = HopperPlant(robot, G, T, SUB, InitialState(z_t=init["toe"][0], v_t=init["toe"][1],
                                                          z_b=init["body"][0], v_b=init["body"][1]))
+    # before the first period: the sensor reads the damper's R|v| of a toe exactly at the ground
+    # (the stop acts while delta >= 0), nothing else; no limiter flag, no motor force applied yet
+    f0 = robot.r_g * 1.2 if which == "ground" else 0.0
+    assert plant.sample().f_contact == plant.ground_force() == plant.peak_force == pytest.approx(f0, rel=1e-12)
+    assert plant.limiter_hit is False and plant.applied_force == 0.0
     _check_plant_against_reference(plant, mass, stop, 3.0, 70)
 
 
@@ -158,6 +167,10 @@ CASES = [
     (-0.5e-9, 0.5, False, -G),  # inside FREE_MARGIN below the stop, leaving: the damper's impulse counts
     (5e-7, -0.004, False, G),  # both period ends clear, the vertex of the parabola inside the stop
     (5e-7, -0.004, True, G),
+    (0.000992, -1.0, False, G),  # decelerated toward the stop: start and vertex clear, the period's end inside
+    (2e-6, 1e-4, False, -G),  # rising slowly, falling back into the stop within the period
+    (2e-4, -0.5, False, -G),  # touchdown at the second sub-step: free and contact ends in one period
+    (1e-3, 0.3, False, 0.0),  # no force: the free shortcut with zero acceleration
 ]
 
 
@@ -173,7 +186,10 @@ def test_event_location_next_to_a_stop(offset, v0, uni, f, ceiling):
     p = 0.7 if ceiling else 0.0
     z0, v0, f = p + s * offset, s * v0, s * f
     stop = RefStop(p, s, k, r, uni)
-    mass = PointMass(m, [Stop(p, s, k, r, uni)], z0, v0)
+    # The ceiling is the second stop of a mass whose watched stop 0 is a floor it never reaches here.
+    stops = [Stop(-5.0, +1, k, r, uni), Stop(p, s, k, r, uni)] if ceiling else [Stop(p, s, k, r, uni)]
+    bit = 4 if ceiling else 2
+    mass = PointMass(m, stops, z0, v0)
     periods = 20
     ends = [j * h for j in range(1, periods * n + 1)]
     _, switches = path(m, stop, f, z0, v0, ends)
@@ -187,11 +203,13 @@ def test_event_location_next_to_a_stop(offset, v0, uni, f, ceiling):
         seg = states[i * n : (i + 1) * n]
         assert (mass.z, mass.v) == pytest.approx(seg[-1], abs=1e-9), i
         on = [stop.engaged(zj, vj) for zj, vj in seg]
-        assert modes == (2 if any(on) else 0) | (1 if not all(on) else 0), i
+        assert modes == (bit if any(on) else 0) | (1 if not all(on) else 0), i
         forces = [abs(stop.force(zj, vj)) for (zj, vj), o in zip(seg, on, strict=True) if o]
         # touchdowns inside the period: the force right after the switch is the damper's jump R|v|
         t0, t1 = i * n * h, (i + 1) * n * h
         forces += [abs(stop.force(*zv)) for ts, zv in at_switch.items() if t0 < ts <= t1 and side_in(stop, zv)]
+        if ceiling:
+            forces = []  # the peak is that of the watched stop 0, the untouched floor
         assert peak == pytest.approx(max(forces, default=0.0), rel=1e-6, abs=1e-6), i
 
 
@@ -220,3 +238,29 @@ def test_saturated_command_moves_the_masses_as_the_limit(command):
     assert plant.applied_force == lim
     assert plant.toe.v == pytest.approx((lim / robot.m_t - G) * T, abs=1e-12)
     assert plant.body.v == pytest.approx((-lim / robot.m_b - G) * T, abs=1e-12)
+
+
+@pytest.mark.parametrize("r", [200.0, 200.001, 199.999])
+def test_transition_at_and_next_to_critical_damping(r):
+    """m = 1, K = 1e4: R = 200 is exactly critical (a^2 = w0^2 in floating point), 200.001 just over-
+    and 199.999 just under-damped: e^{A tau} equals scipy's expm of [[0, 1], [-K/m, -R/m]] in each case."""
+    import numpy as np
+    from scipy.linalg import expm
+
+    from hopper_sim.physics.dynamics import oscillator_transition
+
+    if r == 200.0:
+        assert (r / 2.0) ** 2 - 1e4 == 0.0  # the critical branch of oscillator_transition is taken
+    tau = 2.5e-4
+    ref = expm(np.array([[0.0, 1.0], [-1e4, -r]]) * tau)
+    assert np.allclose(np.reshape(oscillator_transition(1e4, r, 1.0, tau), (2, 2)), ref, rtol=1e-9, atol=1e-12)
+
+
+def test_mass_without_stops_is_a_parabola_with_no_force_reported():
+    """No stops: advance and advance_period move on the parabola and report a peak force of 0."""
+    mass = PointMass(2.0, [], 1.0, 0.5)
+    assert mass.advance(-4.0, 0.01) == 0.0
+    assert (mass.z, mass.v) == pytest.approx((1.0 + 0.005 - 0.0001, 0.5 - 0.02), abs=1e-15)
+    peak, modes = mass.advance_period(-4.0, 0.01, 3)
+    assert (peak, modes) == (0.0, 1)
+    assert mass.z == pytest.approx(1.0 + 0.5 * 0.04 - 0.5 * 2.0 * 0.04**2, abs=1e-12)
