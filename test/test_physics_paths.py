@@ -171,6 +171,7 @@ CASES = [
     (2e-6, 1e-4, False, -G),  # rising slowly, falling back into the stop within the period
     (2e-4, -0.5, False, -G),  # touchdown at the second sub-step: free and contact ends in one period
     (1e-3, 0.3, False, 0.0),  # no force: the free shortcut with zero acceleration
+    (5.3e-4, -1.5, False, 2000.0),  # pushed hard away from the stop: vertex 30 um inside, both ends clear
 ]
 
 
