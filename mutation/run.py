@@ -48,14 +48,16 @@ MODULES = (
     "hopper_sim/physics/plant.py",
     "hopper_sim/physics/dynamics.py",
     "hopper_sim/analysis/metrics.py",
+    "hopper_sim/nodes/command_gate.py",
 )
-"""Mutated files, relative to the staged ``src/`` (the command gate is not among them on purpose)."""
+"""Mutated files, relative to the staged ``src/``."""
 TARGET_MODULES = {
     "hopper_controller/controller.py",
     "hopper_controller/force_limit.py",
     "hopper_sim/physics/plant.py",
     "hopper_sim/physics/dynamics.py",
     "hopper_sim/analysis/metrics.py",
+    "hopper_sim/nodes/command_gate.py",
 }
 TARGET = 0.05
 """Largest share of non-equivalent mutants allowed to survive in a target module."""
@@ -72,6 +74,7 @@ FAST_TESTS = (
     "test_controller_modes.py",
     "test_force_limit_details.py",
     "test_metrics_limiters.py",
+    "test_nodes_interface.py",
 )
 """Fast, in-process test files (DDS, bag, CLI-subprocess and report tests are left out)."""
 HELPERS = ("reference_motion.py",)

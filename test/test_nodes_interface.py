@@ -148,3 +148,41 @@ def test_grid_coverage_counts_missing_samples_at_the_start_and_inside():
         wall.add(k * ms)
     assert (wall.gaps().missing_start, wall.gaps().missing_inside, len(wall.seen)) == (0, 1, 4)
     assert grid_gaps([], True).describe(1e-3) == "nothing received"
+
+
+def test_the_locked_controller_keeps_commanding_and_its_summary_counts_by_reason():
+    gate = CommandGate(timeout=0.02)
+    assert gate.offer_realtime(0.010, 1.0, 0.010, source="A") is None
+    assert gate.offer_realtime(0.011, 2.0, 0.011, source="A") is None  # the locked source, again
+    assert gate.offer_realtime(0.012, 3.0, 0.012, source="B") == Refusal.FOREIGN
+    assert gate.offer_realtime(0.013, math.nan, 0.013, source="A") == Refusal.NAN
+    assert gate.offer_realtime(0.020, 4.0, 0.013, source="A") == Refusal.FUTURE
+    assert gate.summary() == "motor commands refused: 3 (foreign 1, future 1, nan 1)"
+    assert CommandGate(timeout=0.02).summary() == "no motor command refused"
+
+
+def test_lockstep_tells_a_duplicate_from_a_stale_answer_at_any_time():
+    """Whole-nanosecond stamps at large times (5 s): the last applied sample is recognised exactly."""
+    gate = CommandGate(timeout=0.02)
+    ns = 5_000_000_000
+    assert gate.offer_lockstep(ns, 1.0, awaited_ns=ns) is None
+    assert gate.offer_lockstep(ns, 1.0, awaited_ns=ns + 1_000_000) == Refusal.DUPLICATE
+    assert gate.offer_lockstep(ns - 1_000_000, 1.0, awaited_ns=ns + 1_000_000) == Refusal.STALE
+
+
+def test_flood_meter_threshold_rate_and_windows_exactly():
+    floods: list[float] = []
+    meter = FloodMeter(rate_hz=100.0, on_flood=floods.append)  # flood: more than 300/s
+    for i in range(300):  # 300 commands over exactly 1 s: at the threshold, not above it
+        meter.count(i / 299)
+    assert floods == [] and meter.n == 0  # the window closed and restarted from 0
+    for i in range(300):  # the next window: again exactly 300/s
+        meter.count(1.0 + (i + 1) / 300)
+    assert floods == []
+    half = FloodMeter(rate_hz=100.0, on_flood=floods.append, window=0.5)
+    for i in range(200):  # 200 in 0.5 s: 400/s
+        half.count(10.0 + i * 0.5 / 199)
+    assert floods == [pytest.approx(400.0)]
+    live = FloodMeter(rate_hz=100.0, on_flood=floods.append)
+    live.count()  # the wall clock when no time is given
+    assert live.n == 1 and live.start is not None
