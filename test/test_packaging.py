@@ -57,3 +57,18 @@ def test_the_venv_keeps_its_executables_in_bin():
     assert "DIST_EXTRA_CONFIG=$(CURDIR)/venv-scripts.cfg" in (ROOT / "Makefile").read_text()
     for name in ("hopper", "plant", "impedance_controller", "reference", "recorder", "player"):
         assert (Path(sys.executable).parent / name).is_file(), name
+
+
+@pytest.mark.parametrize("pkg", (*PACKAGES, "hopper_example_driver"))
+def test_every_installed_console_script_resolves(pkg):
+    """Each console script and robot interface of the installed distribution loads (a name missing from
+    ``executables.py`` installs a script that dies with AttributeError)."""
+    from importlib.metadata import distribution
+
+    points = [ep for ep in distribution(pkg).entry_points if ep.group in ("console_scripts", "hopper.robot_interfaces")]
+    assert points or pkg == "hopper_msgs"
+    for ep in points:
+        assert callable(ep.load()), ep.name
+    scripts = [ep for ep in points if ep.group == "console_scripts"]
+    declared = _setup_constant(pkg, "EXECUTABLES") if pkg in PACKAGES else {}
+    assert set(declared) <= {ep.name for ep in scripts}
