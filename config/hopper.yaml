@@ -60,7 +60,7 @@
       mode: lockstep                # lockstep (plant owns time, deterministic) | realtime (wall timers)
       command_timeout: 0.02         # realtime watchdog (s): stale command -> 0 N motor force
       backend: sim                  # robot interface behind the plant node
-      min_subscribers: 1            # lockstep: start once each state topic has this many subscribers
+      min_subscribers: 1            # start once each state topic has this many subscribers (controller + recorders)
       resend_period: 0.2            # lockstep: re-publish sample k after this long without its command
       command_source: impedance_controller  # the node (plant's namespace) whose motor commands are applied
       run_id: ""                    # identity of the run (hopper launch sets one); "": not checked

@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 from ros_helpers import REPO, ros_domain_fixture  # noqa: F401 (fixtures)
 
-from hopper_sim.system.node_table import CONTROL_LOOP
+from hopper_sim.system.node_table import CONTROL_LOOP, IN_PROCESS_LOOP
 from hopper_sim.system.processes import LaunchError, NodeSet, executable_target, node_command
 
 HOPPER = [str(Path(sys.executable).with_name("hopper"))]
@@ -44,7 +44,7 @@ def _stub_launch_modules(monkeypatch, share: Path) -> None:
     """Minimal ``launch``/``launch_ros``/``ament_index_python`` so the launch file runs without ROS 2 installed."""
     names = {
         "launch": ["LaunchDescription"],
-        "launch.actions": ["DeclareLaunchArgument", "EmitEvent", "RegisterEventHandler"],
+        "launch.actions": ["DeclareLaunchArgument", "EmitEvent", "OpaqueFunction", "RegisterEventHandler"],
         "launch.event_handlers": ["OnProcessExit"],
         "launch.events": ["Shutdown"],
         "launch.substitutions": ["LaunchConfiguration"],
@@ -55,30 +55,40 @@ def _stub_launch_modules(monkeypatch, share: Path) -> None:
         for cls in classes:
             setattr(mod, cls, type(cls, (_Recorded,), {}))
         monkeypatch.setitem(sys.modules, module, mod)
+    sys.modules["launch.substitutions"].LaunchConfiguration.perform = lambda self, context: context[self.args[0]]
     ament = types.ModuleType("ament_index_python.packages")
     ament.get_package_share_directory = lambda pkg: str(share / pkg)
     monkeypatch.setitem(sys.modules, "ament_index_python.packages", ament)
 
 
-def test_launch_file_runs_the_node_table_and_shuts_down_when_the_plant_exits(monkeypatch, tmp_path):
+@pytest.mark.parametrize(("composition", "expected"), [("separate", CONTROL_LOOP), ("in_process", IN_PROCESS_LOOP)])
+def test_launch_file_runs_the_node_table_and_shuts_down_when_the_plant_exits(
+    monkeypatch, tmp_path, composition, expected
+):
     _stub_launch_modules(monkeypatch, tmp_path)
     spec = importlib.util.spec_from_file_location("hopper_launch_file", LAUNCH_FILE)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
-    actions = module.generate_launch_description().args[0]
+    declared = module.generate_launch_description().args[0]
+    arguments = {a.args[0]: a for a in declared if type(a).__name__ == "DeclareLaunchArgument"}
+    assert arguments["composition"].kwargs["default_value"] == "in_process"
+    opaque = [a for a in declared if type(a).__name__ == "OpaqueFunction"]
+    actions = opaque[0].kwargs["function"]({"composition": composition})
     nodes = [a for a in actions if type(a).__name__ == "Node"]
     assert [(n.kwargs["package"], n.kwargs["executable"]) for n in nodes] == [
-        (s.package, s.executable) for s in CONTROL_LOOP
+        (s.package, s.executable) for s in expected
     ]
     for n in nodes:  # no use_sim_time from the launch file: the nodes follow the plant's /clock themselves
         assert not any("use_sim_time" in p for p in n.kwargs["parameters"] if isinstance(p, dict))
+        assert {"node.composition": composition}.items() <= n.kwargs["parameters"][1].items()
+    plant = next(n for n, s in zip(nodes, expected, strict=True) if s.name in ("plant", "loop"))
     handlers = [a.args[0] for a in actions if type(a).__name__ == "RegisterEventHandler"]
-    assert len(handlers) == 1 and handlers[0].kwargs["target_action"] is nodes[0]  # the plant
+    assert len(handlers) == 1 and handlers[0].kwargs["target_action"] is plant
     assert type(handlers[0].kwargs["on_exit"][0].kwargs["event"]).__name__ == "Shutdown"
-    config = [a for a in actions if type(a).__name__ == "DeclareLaunchArgument" and a.args[0] == "params_file"]
-    assert config[0].kwargs["default_value"] == str(tmp_path / "hopper_sim" / "config" / "hopper.yaml")
+    config = arguments["params_file"]
+    assert config.kwargs["default_value"] == str(tmp_path / "hopper_sim" / "config" / "hopper.yaml")
     executables = declared_executables()
-    for s in CONTROL_LOOP:
+    for s in expected:
         assert s.executable in executables[s.package]
         assert executable_target(s.package, s.executable) == f"{s.package}.executables:{s.executable}"
     assert (REPO / "src" / "hopper_sim" / "config" / "hopper.yaml").exists()  # what setup.py installs to share/

@@ -10,6 +10,7 @@ PACKAGE = "hopper_sim"
 # (colcon build; their shebang is the interpreter that built them). pip install -e puts them in the venv's bin/.
 EXECUTABLES = {
     "plant": "hopper_sim.nodes.plant:main",
+    "control_loop": "hopper_sim.nodes.control_loop:main",
     "recorder": "hopper_sim.nodes.recorder:main",
     "player": "hopper_sim.nodes.player:main",
     "device_emulator": "hopper_sim.emulator.main:main",

@@ -252,6 +252,7 @@ class ScenarioParams(ParamGroup):
 
 
 TIMING_MODES = ("lockstep", "realtime")
+COMPOSITIONS = ("in_process", "separate")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -265,6 +266,14 @@ class NodeParams(ParamGroup):
         " 'realtime': every node on its own wall-clock timer at timing.control_rate_hz",
         choices=TIMING_MODES,
     )
+    composition: str = param(
+        "in_process",
+        "How hopper launch and the launch file run plant and controller: 'in_process': one process"
+        " (executable control_loop), the controller stepped in the plant's realtime loop with no DDS hop, as"
+        " ros2_control runs controllers in the hardware loop (what keeps 1 kHz); 'separate': their own"
+        " processes over topics. Lockstep talks over topics either way",
+        choices=COMPOSITIONS,
+    )
     command_timeout: float = param(
         0.02,
         "Realtime watchdog (s): a command older than this (by its stamp) is stale; the plant applies 0 N",
@@ -277,8 +286,9 @@ class NodeParams(ParamGroup):
     )
     min_subscribers: int = param(
         1,
-        "Lockstep: the plant publishes sample 0 once every state topic has this many matched subscribers"
-        " (the controller, plus recorders that must see sample 0)",
+        "The plant publishes sample 0 (lockstep), or lets simulated time run (realtime), once every state topic"
+        " has this many matched subscribers: the controller (in the plant's process it counts without"
+        " subscribing), plus recorders that must see sample 0",
         min=0,
         max=100,
     )

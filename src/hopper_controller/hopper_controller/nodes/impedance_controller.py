@@ -9,6 +9,10 @@ the motor command and alpha stamped like the sample.
   the newest reference, but only if that reference is at most ``node.command_timeout`` away from the
   state's stamp: a stale reference (its node stopped, or its sim-time clock not synced to /clock yet)
   gives no command, and the plant's watchdog then sets the motor force to zero.
+* ``realtime`` in the plant's process (``in_process``; executable ``control_loop``): no state or
+  reference subscriptions and no timer; the plant's loop calls :meth:`ControllerNode.step_in_loop`
+  with each sample it reads and the reference node's reference of that sample, and the command and
+  alpha are still published on their topics (for the bag).
 
 Every group of :class:`ControllerConfig` is declared; its dynamic fields (gains, F_lim, alpha
 settings) may change at run time and reach the law through :meth:`HopperController.update`.
@@ -79,7 +83,8 @@ class SampleBuffer:
 
 
 class ControllerNode(Node):
-    def __init__(self) -> None:
+    def __init__(self, in_process: bool = False) -> None:
+        """``in_process``: stepped by a plant in this process (realtime only; lockstep runs over topics)."""
         super().__init__("impedance_controller", namespace=c.NAMESPACE)
         groups = config_groups()
         values = declare_and_read(self, GROUPS, runtime=RUNTIME)
@@ -88,9 +93,11 @@ class ControllerNode(Node):
         self._publish_params = join_run(self, c.CONTROLLER_PARAMETERS, values)
         watch_groups(self, [cls for cls in GROUPS if cls.PREFIX in RUNTIME], self._on_params)
         self.lockstep = values["node"].mode == "lockstep"
+        self.in_process = in_process and not self.lockstep
         self._preflight(values)
         self.max_ref_skew = values["node"].command_timeout
-        follow_plant_clock(self, always=self.lockstep)
+        if not self.in_process:  # in the plant's loop every stamp is the sample's: the node clock plays no part
+            follow_plant_clock(self, always=self.lockstep)
         self._cmd_pub = self.create_publisher(WrenchStamped, c.MOTOR_COMMAND, qos.COMMAND)
         self._alpha_pub = self.create_publisher(Float64, c.ALPHA, qos.COMMAND)
         self.states, self.refs = SampleBuffer(5), SampleBuffer(2)
@@ -100,15 +107,20 @@ class ControllerNode(Node):
         self.latest_ref: ToeReference | None = None
         reader = qos.SENSOR if self.lockstep else qos.LATEST  # realtime: newest inputs only
         for slot, (topic, kind) in enumerate(zip(c.STATE_TOPICS, STATE_TYPES, strict=True)):
-            self.create_subscription(kind, topic, lambda m, s=slot: self._on_state(s, m), reader)
+            if not self.in_process:
+                self.create_subscription(kind, topic, lambda m, s=slot: self._on_state(s, m), reader)
         for slot, (topic, kind) in enumerate(zip(c.REFERENCE_TOPICS, REFERENCE_TYPES, strict=True)):
-            self.create_subscription(kind, topic, lambda m, s=slot: self._on_ref(s, m), reader)
-        if not self.lockstep:
+            if not self.in_process:
+                self.create_subscription(kind, topic, lambda m, s=slot: self._on_ref(s, m), reader)
+        if not self.lockstep and not self.in_process:
             period = values["timing"].period
             self.create_timer(period, self._tick, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self._skew_refusals = 0
         publish_diagnostics(self, "controller", self._diagnostics)
-        self.get_logger().info(f"mode '{values['controller'].mode}', {values['node'].mode}")
+        self.get_logger().info(
+            f"mode '{values['controller'].mode}', {values['node'].mode}"
+            + (", in the plant's loop" if self.in_process else "")
+        )
 
     def _preflight(self, values: dict) -> None:
         """Refuse (or warn about) a rate, delay and gains whose sampled loop is unstable. A realtime loop has
@@ -118,7 +130,9 @@ class ControllerNode(Node):
         self.preflight_text = "off"
         if ctrl.preflight == "off":
             return
-        delay = timing.command_delay_samples if self.lockstep else max(1, timing.command_delay_samples)
+        # Over topics a realtime loop has at least one sample of delay; in the plant's loop, the configured one.
+        exact = self.lockstep or self.in_process
+        delay = timing.command_delay_samples if exact else max(1, timing.command_delay_samples)
         check = preflight(values["impedance"], ctrl, ctrl.preflight_m_t, ctrl.preflight_m_b,
                           timing.control_rate_hz, delay)
         self.preflight_text = check.describe()
@@ -198,6 +212,20 @@ class ControllerNode(Node):
         )
         self.get_logger().error(reason)
         raise NodeFinished(EXIT_FAILED, reason)
+
+    def step_in_loop(self, state: RobotState, ref: ToeReference) -> ControlOutput | None:
+        """The plant's loop (in this process) read ``state``; ``ref`` is the reference of that sample. The
+        command (published too), or None."""
+        self.latest_state, self.latest_ref = state, ref
+        self._tick()
+        return self.last if self.last is not None and self.last.t == state.t else None
+
+    def outputs_matched(self) -> bool:
+        """Every subscriber the graph shows on the command and alpha topics is matched to this node."""
+        return all(
+            pub.get_subscription_count() >= len(self.get_subscriptions_info_by_topic(pub.topic_name))
+            for pub in (self._cmd_pub, self._alpha_pub)
+        )
 
     def _tick(self) -> None:
         """Realtime: step once per new state sample, with the newest reference."""

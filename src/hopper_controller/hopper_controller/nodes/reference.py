@@ -2,16 +2,22 @@
 
 * ``lockstep``: publishes the reference of t_k for every /clock t_k (the plant publishes /clock
   before the state of sample k), stamped t_k, so the controller finds state k and reference k.
-* ``realtime``: a wall-clock timer at the control rate publishes the reference of the node clock's
-  time: the plant's simulated time once its ``/clock`` arrives (:func:`follow_plant_clock`), else the
-  system clock (a hardware robot).
+* ``realtime``: the reference of t_k for every ``/clock`` t_k too when the plant publishes one (a
+  simulated robot: one callback per sample, no timer phase between sample and reference); without a
+  ``/clock`` for ``CLOCK_SILENT_PERIODS`` periods (a hardware robot) a wall-clock timer at the control
+  rate publishes the reference of the system clock's time.
+* in the plant's process (``in_process``; executable ``control_loop``, realtime): no timer and no
+  ``/clock``; the plant's loop calls :meth:`ReferenceNode.reference_at` for each sample it reads and
+  hands the reference to the controller with no DDS hop; it is still published for the bag.
 
 ``reference.amplitude`` may change at run time.
 """
 
 from __future__ import annotations
 
+import math
 import sys
+import time
 
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from rclpy.clock import Clock, ClockType
@@ -26,16 +32,20 @@ from hopper_msgs.ros.conversions import from_stamp, reference_messages
 from hopper_msgs.ros.params import declare_and_read, watch_groups
 from hopper_msgs.ros.peers import HOW_TO_SEPARATE, join_run
 from hopper_msgs.ros.runtime import EXIT_FAILED, NodeFinished, run_node
+from hopper_msgs.types import ToeReference
 
 from ..params import ReferenceParams
 from ..reference import toe_reference
 
+CLOCK_SILENT_PERIODS = 5
+"""Realtime: control periods without a /clock after which the wall-clock timer publishes the reference."""
 GROUPS = (TimingParams, ScenarioParams, ReferenceParams, NodeParams)
 """The parameter groups the reference declares (``reference`` may change at run time)."""
 
 
 class ReferenceNode(Node):
-    def __init__(self) -> None:
+    def __init__(self, in_process: bool = False) -> None:
+        """``in_process``: called by a plant in this process (realtime only; lockstep runs over topics)."""
         super().__init__("reference", namespace=c.NAMESPACE)
         values = declare_and_read(self, GROUPS, runtime=[ReferenceParams.PREFIX])
         self.scenario: ScenarioParams = values["scenario"]
@@ -46,10 +56,14 @@ class ReferenceNode(Node):
         self._twist_pub = self.create_publisher(TwistStamped, c.REFERENCE_TWIST, qos.SENSOR)
         mode = values["node"].mode
         self._last_clock = float("-inf")
-        follow_plant_clock(self, always=mode == "lockstep")
+        self._clock_at = -math.inf
+        self._silent = CLOCK_SILENT_PERIODS * values["timing"].period
+        self.in_process = in_process and mode == "realtime"
         if mode == "lockstep":
+            follow_plant_clock(self, always=True)
+        if not self.in_process:
             self.create_subscription(ClockMsg, c.CLOCK, self._on_clock, qos.CLOCK)
-        else:
+        if mode == "realtime" and not self.in_process:
             wall = Clock(clock_type=ClockType.STEADY_TIME)
             self.create_timer(values["timing"].period, self._tick, clock=wall)
         self.get_logger().info(f"scenario '{self.scenario.name}', {mode}")
@@ -60,9 +74,22 @@ class ReferenceNode(Node):
         self.get_logger().info(f"reference changed: amplitude {self.reference.amplitude:g} m")
 
     def publish_at(self, t: float) -> None:
-        pose, twist = reference_messages(toe_reference(t, self.scenario, self.reference))
+        self.reference_at(t)
+
+    def reference_at(self, t: float) -> ToeReference:
+        """The reference of ``t`` (Eq. 26-27, or the drop), published on the reference topics."""
+        ref = toe_reference(t, self.scenario, self.reference)
+        pose, twist = reference_messages(ref)
         self._pose_pub.publish(pose)
         self._twist_pub.publish(twist)
+        return ref
+
+    def outputs_matched(self) -> bool:
+        """Every subscriber the graph shows on the reference topics is matched to this node."""
+        return all(
+            pub.get_subscription_count() >= len(self.get_subscriptions_info_by_topic(pub.topic_name))
+            for pub in (self._pose_pub, self._twist_pub)
+        )
 
     def _on_clock(self, msg: ClockMsg) -> None:
         t = from_stamp(msg.clock)
@@ -71,10 +98,13 @@ class ReferenceNode(Node):
             self.get_logger().error(reason)
             raise NodeFinished(EXIT_FAILED, reason)
         self._last_clock = t
+        self._clock_at = time.monotonic()
         self.publish_at(t)
 
     def _tick(self) -> None:
-        self.publish_at(self.get_clock().now().nanoseconds * 1e-9)
+        """Realtime without a plant /clock (a hardware robot): the reference of the system clock's time."""
+        if time.monotonic() - self._clock_at > self._silent:
+            self.publish_at(self.get_clock().now().nanoseconds * 1e-9)
 
 
 def main(argv: list[str] | None = None) -> int:

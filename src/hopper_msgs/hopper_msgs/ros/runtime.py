@@ -15,16 +15,19 @@ from __future__ import annotations
 import gc
 import signal
 import sys
+import time
 from collections.abc import Callable, Sequence
 
 import rclpy
 from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
+from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 from ..params import ParamError
 from ..robot_interface import RobotInterfaceError
+from .pacing import PacedLoop
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_PARAMS = 0, 1, 2
 SPIN_TIMEOUT_S = 0.1
@@ -69,8 +72,13 @@ def init_rclpy(name: str, args: Sequence[str], **kwargs) -> None:
         raise StartError(f"{name}: cannot start: {first}") from None
 
 
-def run_node(name: str, factory: Callable[[], Node], argv: Sequence[str] | None = None) -> int:
-    """Create the node with ``factory`` and spin it until it finishes or a signal asks it to stop."""
+def run_node(
+    name: str, factory: Callable[[], Node | Sequence[Node]], argv: Sequence[str] | None = None, events: bool = False
+) -> int:
+    """Create the node (or the nodes of one process) with ``factory`` and spin them in one executor until one
+    finishes or a signal asks them to stop. A node's ``paced`` :class:`~.pacing.PacedLoop` (if any) is run by
+    the spin loop at its deadlines. ``events``: rclpy's EventsExecutor (C++ event queue, far less work per
+    callback than the SingleThreadedExecutor; always spun with a finite timeout, as it busy-loops without)."""
     stop = StopRequest()
     stop.install()  # before rclpy.init: a Ctrl-C during start-up is a clean stop too
     args = list(sys.argv if argv is None else argv)
@@ -79,12 +87,14 @@ def run_node(name: str, factory: Callable[[], Node], argv: Sequence[str] | None 
     except StartError as exc:
         print(exc, file=sys.stderr)
         return EXIT_BAD_PARAMS
-    node: Node | None = None
-    executor = SingleThreadedExecutor()
+    nodes: list[Node] = []
+    executor = None
     code = EXIT_OK
     try:
+        executor = EventsExecutor() if events else SingleThreadedExecutor()
         try:
-            node = factory()
+            made = factory()
+            nodes = [made] if isinstance(made, Node) else list(made)
         except (ParamError, ParameterException) as exc:
             rclpy.logging.get_logger(name).fatal(f"invalid parameters: {exc}")
             return EXIT_BAD_PARAMS
@@ -97,27 +107,39 @@ def run_node(name: str, factory: Callable[[], Node], argv: Sequence[str] | None 
             first = str(exc).splitlines()[0] if str(exc) else ""
             rclpy.logging.get_logger(name).fatal(f"cannot start: {type(exc).__name__}: {first}")
             return EXIT_FAILED
-        executor.add_node(node)
-        code = _spin(executor, stop)
+        for node in nodes:
+            executor.add_node(node)
+        code = _spin(executor, stop, [p for n in nodes if (p := getattr(n, "paced", None)) is not None])
         return code
     except (KeyboardInterrupt, ExternalShutdownException):
         return EXIT_OK
     finally:
         signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C must not cut the clean-up short
         signal.signal(signal.SIGTERM, signal.SIG_IGN)
-        if node is not None:
+        for node in reversed(nodes):  # the plant of a composed loop is made last and stopped first
             _on_stop(node, code)
-            executor.remove_node(node)
+        for node in reversed(nodes):
+            if executor is not None:
+                executor.remove_node(node)
             node.destroy_node()
-        executor.shutdown(timeout_sec=1.0)
+        if executor is not None:
+            executor.shutdown(timeout_sec=1.0)
         rclpy.try_shutdown()
         gc.collect()  # finalise rclpy futures now, not at interpreter exit (avoids 'Exception ignored' noise)
 
 
-def _spin(executor: SingleThreadedExecutor, stop: StopRequest) -> int:
+def _spin(executor: Executor, stop: StopRequest, loops: Sequence[PacedLoop] = ()) -> int:
+    """Spin until a stop; between DDS callbacks, run the paced loops whose deadline has come."""
+    clock = time.monotonic
     while not stop.requested:
         try:
-            executor.spin_once(timeout_sec=SPIN_TIMEOUT_S)
+            timeout = SPIN_TIMEOUT_S
+            for loop in loops:
+                now = clock()
+                loop.run_due(now)
+                if (wait := loop.wait(clock())) is not None:
+                    timeout = min(timeout, wait)
+            executor.spin_once(timeout_sec=timeout)
         except NodeFinished as done:
             return done.code
     return EXIT_OK

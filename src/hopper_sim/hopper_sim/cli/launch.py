@@ -1,7 +1,10 @@
-"""``hopper launch``: plant, impedance controller and reference as three processes over DDS.
+"""``hopper launch``: plant, impedance controller and reference as ROS 2 nodes over DDS.
+
+``node.composition`` ``in_process`` (default): the reference and a ``control_loop`` process holding the
+plant and the controller (stepped in the plant's loop); ``separate``: three processes.
 
 The parameters are loaded and validated here first (``--params``, ``--set``, the options), then
-written to one resolved params file that every node reads, so all three see the same values. Logs
+written to one resolved params file that every node reads, so every node sees the same values. Logs
 are streamed with a ``[node]`` prefix; at the end (lockstep: the plant finished ``--duration``
 simulated seconds; realtime: ``--duration`` wall seconds, default until Ctrl-C) or on Ctrl-C every
 node is stopped by its PID; the exit code is non-zero if a node died or exited non-zero.
@@ -18,7 +21,7 @@ from pathlib import Path
 from hopper_msgs.robot_interface import backend_class
 
 from ..config import RunConfig
-from ..system.node_table import CONTROL_LOOP, new_run_id, ros_args, write_params_file
+from ..system.node_table import control_loop, new_run_id, ros_args, write_params_file
 from ..system.processes import NodeSet, node_command, ros_env
 from . import UserError
 from .common import add_param_args, add_param_option, config_from_args
@@ -55,7 +58,7 @@ def run(args: argparse.Namespace) -> int:
         params = write_params_file(cfg, Path(tmp) / "params.yaml")
         print(f"hopper launch: {cfg.node.mode}, scenario {cfg.scenario.name}, controller {cfg.controller.mode}")
         try:
-            for spec in CONTROL_LOOP:
+            for spec in control_loop(cfg.node.composition):
                 nodes.start(spec.name, node_command(spec.package, spec.executable, ros_args(params)))
             if lockstep:
                 died = nodes.wait_any()
@@ -63,7 +66,7 @@ def run(args: argparse.Namespace) -> int:
                 died = nodes.wait_any(args.duration)  # wall seconds (None: until Ctrl-C)
         except KeyboardInterrupt:
             died = None
-        early = died is not None and not (lockstep and died.name == "plant" and died.returncode == 0)
+        early = died is not None and not (lockstep and died.name in ("plant", "loop") and died.returncode == 0)
         codes = nodes.stop_all()
     failed = nodes.failed(codes)
     if early:

@@ -119,6 +119,11 @@ class CommandGate:
         """Whether the held command is too old to be applied over the period starting at ``t``."""
         return t - self.stamp > self.timeout + STAMP_RESOLUTION
 
+    def age(self, t: float, period: float) -> int | None:
+        """Samples between ``t`` and the sample the held command was computed from (0: this one), None if
+        the command is stale (the motor gets 0 N)."""
+        return None if self.stale(t) else max(0, round((t - self.stamp) / period))
+
     def force_at(self, t: float) -> float:
         """The motor force for the period starting at ``t`` (0 N when stale)."""
         return 0.0 if self.stale(t) else self.force

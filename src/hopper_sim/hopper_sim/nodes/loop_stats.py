@@ -12,6 +12,7 @@ shares of missed control periods are counted at each tick:
 
 from __future__ import annotations
 
+from collections import Counter
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -29,6 +30,9 @@ class LoopStats:
     late: int = 0
     missed: int = 0
     _previous: int | None = None
+    ages: Counter = field(default_factory=Counter)
+    """Applied periods by the age of their command in samples (0: computed from the period's own sample;
+    None: no valid command, 0 N)."""
 
     def sample_published(self, stamp_ns: int, wall: float) -> None:
         self.published[stamp_ns] = wall
@@ -50,6 +54,17 @@ class LoopStats:
             self.missed += 1
         self._previous = last_stamp_ns
 
+    def applied(self, age: int | None) -> None:
+        """A period was applied with a command ``age`` samples old (None: none, 0 N)."""
+        self.ages[age] += 1
+
+    def share_within(self, samples: int) -> float | None:
+        """Share of applied periods whose command is at most ``samples`` samples old."""
+        n = sum(self.ages.values())
+        if n == 0:
+            return None
+        return sum(k for age, k in self.ages.items() if age is not None and age <= samples) / n
+
     def latency_ms(self) -> tuple[float, float] | None:
         """Command latency p50, p99 (ms) so far, or None before the first answered sample."""
         if not self.latencies:
@@ -62,8 +77,13 @@ class LoopStats:
             return f"realtime loop: {self.periods} periods, no commands answered"
         p50, p99 = np.percentile(np.array(self.latencies) * 1e3, [50, 99])
         n = max(self.periods, 1)
+        fresh, within = self.share_within(0), self.share_within(1)
+        ages = "" if fresh is None else (
+            f", commands from the period's own sample {100.0 * fresh:.2f} %, from it or the one before "
+            f"{100.0 * within:.2f} %, none (0 N) {100.0 * self.ages[None] / sum(self.ages.values()):.2f} %"
+        )
         return (
             f"realtime loop: {self.periods} periods, command latency p50 {p50:.3f} ms p99 {p99:.3f} ms, "
             f"late {self.late} ({100.0 * self.late / n:.2f} %), "
-            f"missed beyond one sample {self.missed} ({100.0 * self.missed / n:.2f} %)"
+            f"missed beyond one sample {self.missed} ({100.0 * self.missed / n:.2f} %){ages}"
         )

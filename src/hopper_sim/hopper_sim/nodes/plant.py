@@ -13,9 +13,16 @@ A lockstep run with a backend on the system clock is refused at start.
   subscribers in all) are matched. Without the awaited command for ``node.resend_period`` (lost to discovery, a
   restarted controller) it publishes sample k again; no time passes meanwhile. It finishes after
   ``sim.duration`` and exits 0.
-* ``realtime``: a wall-clock timer at the control rate holds the newest valid command over one
-  period; a command older than ``node.command_timeout`` (by its stamp) gives 0 N and a throttled
-  warning until commands return.
+* ``realtime``: a deadline-driven wall-clock loop at the control rate (:class:`PacedLoop`) holds the
+  newest valid command over one period; a command older than ``node.command_timeout`` (by its stamp)
+  gives 0 N and a throttled warning until commands return.
+* ``realtime`` with a controller in the process (``node.composition`` ``in_process``, executable
+  ``control_loop``): each period reads the robot, publishes the state, calls the controller's step
+  (no DDS hop: the way ros2_control's controller manager runs controllers in the hardware loop) and
+  writes its command, through the same gate (NaN refusal, clamp, watchdog) and after
+  ``timing.command_delay_samples`` samples. Motor commands from other publishers are not subscribed
+  to (so neither an impostor nor a flood can reach the motor or slow the loop); the graph is checked
+  once a second and any other publisher is warned about.
 
 NaN/inf commands are refused and counted (``plant/refused_commands``); every applied force is
 published on ``plant/applied_force`` (diagnostic).
@@ -26,6 +33,7 @@ from __future__ import annotations
 import sys
 import time
 from collections import deque
+from typing import Protocol
 
 from geometry_msgs.msg import PoseStamped, TwistStamped, WrenchStamped
 from rclpy.clock import Clock, ClockType
@@ -39,9 +47,11 @@ from hopper_msgs.robot_interface import RobotInterface, backend_class
 from hopper_msgs.ros import qos
 from hopper_msgs.ros.conversions import from_stamp, stamp_ns, state_messages, to_stamp, wrench
 from hopper_msgs.ros.diagnostics import ERROR, OK, WARN, Status, publish_diagnostics
+from hopper_msgs.ros.pacing import PacedLoop
 from hopper_msgs.ros.params import declare_and_read
 from hopper_msgs.ros.peers import HOW_TO_SEPARATE, join_run
 from hopper_msgs.ros.runtime import EXIT_FAILED, NodeFinished, run_node
+from hopper_msgs.types import ControlOutput, RobotState
 
 from ..config import RunConfig
 from .command_gate import QUIET, CommandGate, FloodMeter, Refusal, Throttle
@@ -55,6 +65,25 @@ LINGER_S = 0.5
 WARN_THROTTLE_S = 1.0
 STALL_WARN_S = 5.0
 """Lockstep: wall seconds without the awaited command before the plant says so (then every few seconds)."""
+LOCAL = b"in-process controller"
+"""The command gate's source key of the controller stepped in the plant's loop."""
+START_SETTLE_S = 0.2
+"""Realtime, simulated robot: wall seconds the start conditions must hold (the other endpoints of the
+participants just matched get time to match too) before simulated time runs."""
+GRAPH_CHECK_S = 1.0
+"""In-process loop: wall seconds between looks at the graph for other publishers of motor commands."""
+
+
+class LocalController(Protocol):
+    """A controller stepped in the plant's loop (the ``impedance_controller`` node in ``control_loop``)."""
+
+    def step_in_loop(self, state: RobotState) -> ControlOutput | None:
+        """The command for the sample ``state`` (published by the controller), or None (no command)."""
+
+    def outputs_matched(self) -> bool:
+        """Every discovered subscriber of the controller's outputs is matched (nothing recorded is lost)."""
+
+
 SEPARATE_RUNS = (
     "Two runs on one ROS_DOMAIN_ID and namespace mix their data: give each its own ROS_DOMAIN_ID, or its own"
     " namespace (--ros-args -r __ns:=/hopper2)."
@@ -76,7 +105,9 @@ def plant_parameters(node: Node) -> tuple[type[RobotInterface], dict[str, ParamG
 
 
 class PlantNode(Node):
-    def __init__(self) -> None:
+    def __init__(self, local_controller: LocalController | None = None) -> None:
+        """``local_controller``: a controller in this process, stepped in the realtime loop (lockstep ignores
+        it: the controller node answers over topics then)."""
         super().__init__("plant", namespace=c.NAMESPACE)
         backend, self.values = plant_parameters(self)
         self.cfg = RunConfig(**{p: g for p, g in self.values.items() if p in RunConfig.__dataclass_fields__})
@@ -111,9 +142,14 @@ class PlantNode(Node):
         self._refused_pub = self.create_publisher(UInt64, c.REFUSED_COMMANDS, qos.LATCHED)
         self._refused_pub.publish(UInt64(data=0))
         self.lockstep = node.mode == "lockstep"
-        reader = qos.COMMAND if self.lockstep else qos.LATEST  # realtime: the newest command only
-        self.create_subscription(WrenchStamped, c.MOTOR_COMMAND, self._on_command, reader)
+        self._local = None if self.lockstep else local_controller
         wall = Clock(clock_type=ClockType.STEADY_TIME)
+        if self._local is None:
+            reader = qos.COMMAND if self.lockstep else qos.LATEST  # realtime: the newest command only
+            self.create_subscription(WrenchStamped, c.MOTOR_COMMAND, self._on_command, reader)
+        else:
+            self._others: list[str] = []
+            self.create_timer(GRAPH_CHECK_S, self._check_command_publishers, clock=wall)
         if self.lockstep:
             self._samples = int(round(self.cfg.sim.duration * self.cfg.timing.control_rate_hz))
             self._delay = deque([0.0] * self.cfg.timing.command_delay_samples)
@@ -125,15 +161,27 @@ class PlantNode(Node):
             self.create_timer(node.resend_period, self._resend, clock=wall)
         else:
             self._stale = True
-            self.create_timer(self.period, self._tick, clock=wall)
+            self._running = False
+            self._ready_since: float | None = None
+            self._delay = deque([(0.0, None)] * (self.cfg.timing.command_delay_samples if self._local else 0))
+            self.paced = PacedLoop(self.period, self._tick if self._local is None else self._tick_local)
+            self._start_loop()
         self._watchdog_trips = 0
         publish_diagnostics(self, node.backend, self._diagnostics)
         self.get_logger().info(
             f"{node.mode} at {self.cfg.timing.control_rate_hz:g} Hz, backend '{node.backend}', "
             f"scenario '{self.cfg.scenario.name}'" + (f", {self._samples} samples" if self.lockstep else "")
+            + (", controller in this process" if self._local else "")
         )
-        if not self.lockstep:
+        if not self.lockstep and self._local is None:
             self._publish_state()
+
+    def _start_loop(self) -> None:
+        """Realtime: the control periods start (the spin loop of run_node calls ``paced`` at its deadlines)."""
+        self.paced.start()
+
+    def _stop_loop(self) -> None:
+        self.paced.stop()
 
     def _publish_state(self) -> None:
         s = self.state
@@ -143,17 +191,20 @@ class PlantNode(Node):
             pub.publish(msg)
 
     def _apply(self, f_motor: float) -> None:
-        """Hold ``f_motor`` (clamped to ``safety.max_motor_force``) over the period starting at the current
-        sample, then sample again. The clamp is here, for every backend; NaN never gets this far."""
-        t = self.state.t
+        """Hold ``f_motor`` over the period starting at the current sample, then sample again."""
+        self._write(f_motor)
+        self.state = self._read()
+
+    def _write(self, f_motor: float) -> None:
+        """Write ``f_motor``, clamped to ``safety.max_motor_force``, for the period starting at the current
+        sample. The clamp is here, for every backend; NaN never gets this far."""
         f = min(max(f_motor, -self.max_force), self.max_force)
         try:
             self.robot.write(f)
         except Exception as exc:
             self._robot_failed("write", exc)
         held = self.robot.applied_force
-        self._applied_pub.publish(wrench(t, f if held is None else held))  # what the robot held, or was told
-        self.state = self._read()
+        self._applied_pub.publish(wrench(self.state.t, f if held is None else held))  # held, or what it was told
 
     def _read(self):
         try:
@@ -226,7 +277,8 @@ class PlantNode(Node):
         if reason in QUIET or not self._warn(reason, time.monotonic()):
             return
         self.get_logger().warning(
-            f"refused motor command ({reason}): {f:g} N stamped {stamp:.6f} s from {self.sources.describe(gid)}"
+            f"refused motor command ({reason}): {f:g} N stamped {stamp:.6f} s from "
+            f"{'the controller in this process' if gid == LOCAL else self.sources.describe(gid)}"
             f" at plant time {self.state.t:.6f} s [{self.gate.summary()}]"
         )
 
@@ -318,6 +370,82 @@ class PlantNode(Node):
     def _tick(self) -> None:
         """Realtime: one control period with the newest valid command (0 N if it is stale)."""
         t = self.state.t
+        if not self._armed(t):
+            self._publish_state()
+            return
+        self._watchdog(t)
+        self.stats.tick(stamp_ns(to_stamp(t)))
+        self.stats.applied(self.gate.age(t, self.period))
+        self._apply(self.gate.force_at(t))
+        self._publish_state()
+        self.stats.sample_published(stamp_ns(to_stamp(self.state.t)), time.monotonic())
+
+    def _tick_local(self) -> None:
+        """Realtime, controller in this process: read sample k, publish it, step the controller on it and
+        write its command (after ``timing.command_delay_samples``), all in this period."""
+        start = time.monotonic()
+        self.state = self._read()
+        t = self.state.t
+        self._publish_state()
+        out = self._local.step_in_loop(self.state)
+        if out is not None:
+            reason = self.gate.offer_realtime(out.t, out.f_motor, t, LOCAL)
+            if reason is not None:
+                self._refused(reason, out.t, out.f_motor, LOCAL)
+        if not self._armed(t):
+            return
+        self._watchdog(t)
+        self.stats.periods += 1
+        age = self.gate.age(t, self.period)
+        self._delay.append((self.gate.force_at(t), age))
+        f, age = self._delay.popleft()
+        self.stats.applied(None if age is None else age + len(self._delay))
+        self._write(f)
+        self.stats.latencies.append(time.monotonic() - start)
+
+    def _armed(self, t: float) -> bool:
+        """Realtime with a simulated robot: time does not start before the first valid command, so the run
+        does not begin with the robot falling uncontrolled while the controller and the reference discover
+        the plant (a wall-clock robot runs from the start, at 0 N until then)."""
+        if self._running:
+            return True
+        if self.robot.simulated_time:
+            now = time.monotonic()
+            if self.gate.stale(t) or not self._outputs_matched():
+                self._ready_since = None
+                return False
+            if self._ready_since is None:
+                self._ready_since = now
+            if now - self._ready_since < START_SETTLE_S:
+                return False
+        self._running = True
+        if self.robot.simulated_time:
+            self.get_logger().info(f"first motor command for t = {t:.6f} s: simulated time runs")
+        return True
+
+    def _outputs_matched(self) -> bool:
+        """Realtime start gate (lockstep has its own): every state topic has matched all the subscribers the
+        graph shows on it, at least ``node.min_subscribers`` (of which the controller, when it is in this
+        process), and so have the in-process controller's outputs: a recorder started first gets sample 0."""
+        least = self.cfg.node.min_subscribers - (1 if self._local is not None else 0)
+        for pub in self._state_pubs:
+            if pub.get_subscription_count() < max(least, len(self.get_subscriptions_info_by_topic(pub.topic_name))):
+                return False
+        return self._local is None or self._local.outputs_matched()
+
+    def _check_command_publishers(self) -> None:
+        """In-process loop: other publishers of motor commands are never listened to; say so once per change."""
+        me = self.sources.controller
+        others = [name for name in self.sources.publishers() if name != me]
+        if others and others != self._others:
+            self.get_logger().warning(
+                f"motor commands published by {', '.join(others)} are ignored: this loop applies only the "
+                f"controller in its process ({me}). {SEPARATE_RUNS}"
+            )
+        self._others = others
+
+    def _watchdog(self, t: float) -> None:
+        """Warn (throttled) while the held command is stale, count the trips."""
         stale = self.gate.stale(t)
         if stale:
             self.get_logger().warning(
@@ -329,10 +457,6 @@ class PlantNode(Node):
         if stale and not self._stale:
             self._watchdog_trips += 1
         self._stale = stale
-        self.stats.tick(stamp_ns(to_stamp(t)))
-        self._apply(self.gate.force_at(t))
-        self._publish_state()
-        self.stats.sample_published(stamp_ns(to_stamp(self.state.t)), time.monotonic())
 
     def on_stop(self, code: int) -> None:
         """Last words, while the context is alive (run_node): 0 N, what was refused, the loop's statistics."""
@@ -340,7 +464,7 @@ class PlantNode(Node):
         log = self.get_logger()
         log.info(self.gate.summary())
         if not self.lockstep:
-            log.info(self.stats.summary())
+            log.info(f"{self.stats.summary()}, watchdog trips {self._watchdog_trips}")
 
     def destroy_node(self) -> None:
         self._stop_robot()  # also when the node is destroyed without a stop (an exception in a caller)

@@ -33,11 +33,19 @@ REFERENCE = NodeSpec("reference", "hopper_controller", "reference", follows_cloc
 CONTROLLER = NodeSpec("controller", "hopper_controller", "impedance_controller", follows_clock=True)
 RECORDER = NodeSpec("recorder", "hopper_sim", "recorder", follows_clock=True)
 PLAYER = NodeSpec("player", "hopper_sim", "player", follows_clock=False)
+LOOP = NodeSpec("loop", "hopper_sim", "control_loop", follows_clock=False)
+"""Plant, reference and controller in one process (``node.composition`` ``in_process``)."""
 
 CONTROL_LOOP: tuple[NodeSpec, ...] = (PLANT, REFERENCE, CONTROLLER)
-"""The nodes of ``hopper launch`` and the launch file, in start order."""
-ALL: tuple[NodeSpec, ...] = (*CONTROL_LOOP, RECORDER, PLAYER)
+"""The nodes of the control loop as separate processes, in start order."""
+IN_PROCESS_LOOP: tuple[NodeSpec, ...] = (LOOP,)
+ALL: tuple[NodeSpec, ...] = (*CONTROL_LOOP, LOOP, RECORDER, PLAYER)
 BY_NAME = {spec.name: spec for spec in ALL}
+
+
+def control_loop(composition: str) -> tuple[NodeSpec, ...]:
+    """The processes of the control loop for ``node.composition``, in start order."""
+    return IN_PROCESS_LOOP if composition == "in_process" else CONTROL_LOOP
 
 
 def new_run_id() -> str:
