@@ -64,6 +64,7 @@
       resend_period: 0.2            # lockstep: re-publish sample k after this long without its command
       command_source: impedance_controller  # the node (plant's namespace) whose motor commands are applied
       run_id: ""                    # identity of the run (hopper launch sets one); "": not checked
+      autostart: true               # plant: configure + activate at start; false: wait for ros2 lifecycle set
     safety:                         # enforced by the plant node for every robot backend
       max_motor_force: 5000.0       # every command is clamped to +/- this (N) before the backend sees it
     bag:                            # the recorder (hopper bag record / ros2 run hopper_sim recorder)

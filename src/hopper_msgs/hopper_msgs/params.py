@@ -256,7 +256,7 @@ TIMING_MODES = ("lockstep", "realtime")
 
 @dataclasses.dataclass(frozen=True)
 class NodeParams(ParamGroup):
-    """How the nodes run over DDS: timing mode, the plant's command watchdog and its robot backend."""
+    """How the nodes run over DDS: timing mode, the plant's command watchdog, its robot backend and lifecycle."""
 
     PREFIX: ClassVar[str] = "node"
     mode: str = param(
@@ -298,6 +298,11 @@ class NodeParams(ParamGroup):
         "",
         "Identity of the run (hopper launch sets one); a node that sees a peer of another run id refuses to"
         " go on. Empty: not checked",
+    )
+    autostart: bool = param(
+        True,
+        "Plant (a lifecycle node): configure and activate itself at start, so ros2 run alone runs the loop;"
+        " false: wait in 'unconfigured' for a lifecycle client (ros2 lifecycle set /hopper/plant configure)",
     )
 
 
