@@ -3,7 +3,9 @@
 It stands for a robot on the system clock whose toe rests on the ground and whose motor drive logs
 every set-point it receives: one line per call to a file (``fake.record``), so a test can see, from
 outside the plant process, every force that reached the "motor". ``fake.fail_after_reads`` makes the
-sensor board "stop answering" after that many reads, to exercise the plant's safety paths.
+sensor board "stop answering" after that many reads, ``fake.fail_configure`` / ``fake.fail_activate``
+make the device fail to come up / the drive refuse to enable the motor, to exercise the plant's safety
+paths and its lifecycle transitions.
 """
 
 from __future__ import annotations
@@ -25,6 +27,8 @@ class FakeRobotParams(ParamGroup):
     record: str = param("", "File to append one line per driver call to (write <N>, activate, ...); '': none")
     fail_after_reads: int = param(0, "Raise RobotInterfaceError after this many reads (0: never)", min=0)
     body_height: float = param(0.5, "Body height the sensors report (m)", min=0.0)
+    fail_configure: bool = param(False, "Raise RobotInterfaceError in configure, after opening the record")
+    fail_activate: bool = param(False, "Raise RobotInterfaceError in activate (the drive refuses to enable)")
 
 
 class FakeRobot(RobotInterface):
@@ -49,9 +53,13 @@ class FakeRobot(RobotInterface):
         except OSError as exc:
             raise RobotInterfaceError(f"cannot open {self.params.record}: {exc.strerror}") from None
         self._log("configure")
+        if self.params.fail_configure:
+            raise RobotInterfaceError("the device did not answer (fake.fail_configure)")
 
     def activate(self) -> None:
         self._log("activate")
+        if self.params.fail_activate:
+            raise RobotInterfaceError("the drive refused to enable the motor (fake.fail_activate)")
 
     def read(self, now: float) -> RobotState:
         self.reads += 1
