@@ -7,6 +7,23 @@ NaN/inf and foreign/stale/future commands refused, every command clamped to
 (SIGINT/SIGTERM), the end of a run, an exception in ``read``/``write``, the node's destruction.
 A lockstep run with a backend on the system clock is refused at start.
 
+A ROS 2 managed (lifecycle) node, as hardware drivers are (``rclpy.lifecycle``): its parameters are
+declared and validated at start (read-only; a bad value: one line, exit 2), then
+
+* configure: the backend opens the device (``configure``), the publishers and the command
+  subscription are created (first time; they are kept over cleanup);
+* activate: the backend enables the motor (``activate``), the first sample is read, the publishers
+  are enabled and the loop starts (:meth:`PlantNode._start_loop`);
+* deactivate: the loop stops (:meth:`PlantNode._stop_loop`), 0 N (``deactivate``), nothing is published;
+* cleanup: the backend releases the device (``close``); shutdown (and error processing): 0 N and close,
+  and shutdown ends the process (exit 0).
+
+A backend error in configure or activate fails the transition (one error line, 0 N; the node stays
+in 'unconfigured' / 'inactive'). ``node.autostart`` (default true) configures and activates the node at
+start, so ``ros2 run`` alone runs the loop (then such an error ends the node: exit 1); with
+``node.autostart:=false`` it waits in 'unconfigured' for a lifecycle client
+(``ros2 lifecycle set /hopper/plant configure``, services ``/hopper/plant/change_state``, ``get_state``).
+
 * ``lockstep``: publishes /clock and the state of sample k (one stamp t_k), waits for the command
   stamped t_k, holds it over [t_k, t_k+1) (after ``timing.command_delay_samples`` samples, as the
   offline loop), publishes k+1. Sample 0 goes out once the controller (and ``node.min_subscribers``
@@ -26,19 +43,21 @@ from __future__ import annotations
 import sys
 import time
 from collections import deque
+from collections.abc import Callable
 
 from geometry_msgs.msg import PoseStamped, TwistStamped, WrenchStamped
 from rclpy.clock import Clock, ClockType
+from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import UInt64
 
 from hopper_msgs import contract as c
 from hopper_msgs.params import NodeParams, ParamError, ParamGroup, SafetyParams, TimingParams
-from hopper_msgs.robot_interface import RobotInterface, backend_class
+from hopper_msgs.robot_interface import RobotInterface, RobotInterfaceError, backend_class
 from hopper_msgs.ros import qos
 from hopper_msgs.ros.conversions import from_stamp, stamp_ns, state_messages, to_stamp, wrench
-from hopper_msgs.ros.diagnostics import ERROR, OK, WARN, Status, publish_diagnostics
+from hopper_msgs.ros.diagnostics import OK, WARN, Status, publish_diagnostics
 from hopper_msgs.ros.params import declare_and_read
 from hopper_msgs.ros.peers import HOW_TO_SEPARATE, join_run
 from hopper_msgs.ros.runtime import EXIT_FAILED, NodeFinished, run_node
@@ -55,6 +74,11 @@ LINGER_S = 0.5
 WARN_THROTTLE_S = 1.0
 STALL_WARN_S = 5.0
 """Lockstep: wall seconds without the awaited command before the plant says so (then every few seconds)."""
+SUCCESS, FAILURE, ERROR_RETURN = (
+    TransitionCallbackReturn.SUCCESS,
+    TransitionCallbackReturn.FAILURE,
+    TransitionCallbackReturn.ERROR,
+)
 SEPARATE_RUNS = (
     "Two runs on one ROS_DOMAIN_ID and namespace mix their data: give each its own ROS_DOMAIN_ID, or its own"
     " namespace (--ros-args -r __ns:=/hopper2)."
@@ -75,65 +99,180 @@ def plant_parameters(node: Node) -> tuple[type[RobotInterface], dict[str, ParamG
     return backend, values
 
 
-class PlantNode(Node):
+class PlantNode(LifecycleNode):
     def __init__(self) -> None:
         super().__init__("plant", namespace=c.NAMESPACE)
-        backend, self.values = plant_parameters(self)
+        self._backend, self.values = plant_parameters(self)  # read-only; ParamError: one line, exit 2 (run_node)
         self.cfg = RunConfig(**{p: g for p, g in self.values.items() if p in RunConfig.__dataclass_fields__})
-        join_run(self, c.PLANT_PARAMETERS, self.values)
         node: NodeParams = self.cfg.node
         self.max_force = self.cfg.safety.max_motor_force
-        self.robot: RobotInterface = backend()
-        self._active = False
-        self.robot.configure(self.values)  # RobotInterfaceError: one line, exit 1 (run_node)
-        self._active = True
-        try:
-            self.robot.activate()
-            self.state = self.robot.read(self.get_clock().now().nanoseconds * 1e-9)
-        except BaseException:
-            self._stop_robot()  # 0 N even when the node never ran
-            raise
+        self.robot: RobotInterface | None = None
+        self._open = False  # robot.close() owed: from configure until cleanup
+        self._active = False  # robot.deactivate() (0 N) owed: from configure until deactivate
+        self._loop = None  # the loop's timer, while the node is active
+        self._interfaces = False  # publishers, subscription, diagnostics: created on the first configure
+        self._failure: Exception | None = None  # what failed the last transition
+        self._autostarting = False
+        self.state = None
         self.period = self.cfg.timing.period
         self.gate = CommandGate(node.command_timeout)
-        self.sources = CommandSources(self, c.MOTOR_COMMAND, node.command_source)
         self._warn = Throttle(WARN_THROTTLE_S)
         self.flood = FloodMeter(self.cfg.timing.control_rate_hz, self._on_flood)
         self.stats = LoopStats()
-        self._state_pubs = [
-            self.create_publisher(PoseStamped, c.BODY_POSE, qos.SENSOR),
-            self.create_publisher(TwistStamped, c.BODY_TWIST, qos.SENSOR),
-            self.create_publisher(PoseStamped, c.TOE_POSE, qos.SENSOR),
-            self.create_publisher(TwistStamped, c.TOE_TWIST, qos.SENSOR),
-            self.create_publisher(WrenchStamped, c.TOE_FORCE, qos.SENSOR),
-        ]
-        self._clock_pub = self.create_publisher(ClockMsg, c.CLOCK, qos.CLOCK) if self.robot.simulated_time else None
-        self._applied_pub = self.create_publisher(WrenchStamped, c.APPLIED_FORCE, qos.SENSOR)
-        self._refused_pub = self.create_publisher(UInt64, c.REFUSED_COMMANDS, qos.LATCHED)
-        self._refused_pub.publish(UInt64(data=0))
         self.lockstep = node.mode == "lockstep"
-        reader = qos.COMMAND if self.lockstep else qos.LATEST  # realtime: the newest command only
-        self.create_subscription(WrenchStamped, c.MOTOR_COMMAND, self._on_command, reader)
-        wall = Clock(clock_type=ClockType.STEADY_TIME)
-        if self.lockstep:
+        self._stale = True
+        self._watchdog_trips = 0
+        if node.autostart:
+            self._autostart()
+
+    # -- lifecycle --------------------------------------------------------------------------------
+    def _autostart(self) -> None:
+        """``node.autostart``: configure and activate now. A failure raises what failed, for run_node's one
+        line and exit code (a RobotInterfaceError: 1), after 0 N and close."""
+        self._autostarting = True
+        try:
+            for trigger in (self.trigger_configure, self.trigger_activate):
+                if trigger() != SUCCESS:
+                    self._stop_robot()
+                    raise self._failure or RuntimeError("lifecycle transition refused")
+        finally:
+            self._autostarting = False
+
+    def _transition(self, name: str, state: LifecycleState, step: Callable[[], None]) -> TransitionCallbackReturn:
+        """Run one transition's work: a backend error fails it (FAILURE: back to the state it started
+        from; configure closes the device again), anything else is an ERROR (then :meth:`on_error`);
+        either way one error line (run_node's instead, when autostarting) and 0 N."""
+        self._failure = None
+        try:
+            step()
+        except Exception as exc:
+            self._failure = exc
+            self._stop_loop()
+            super().on_deactivate(state)  # the lifecycle publishers: off again
+            self._zero_robot()
+            if name == "configure":
+                self._close_robot()
+            if not self._autostarting:
+                what = "robot" if isinstance(exc, RobotInterfaceError) else type(exc).__name__
+                self.get_logger().error(f"lifecycle {name} failed: {what}: {exc}; motor at 0 N")
+            return FAILURE if isinstance(exc, RobotInterfaceError) else ERROR_RETURN
+        return SUCCESS
+
+    def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Open the device with the node's parameters; create the publishers (disabled until activate)."""
+        return self._transition("configure", state, self._configure)
+
+    def _configure(self) -> None:
+        node: NodeParams = self.cfg.node
+        self.robot = self._backend()
+        self._open = self._active = True  # a failing configure still gets 0 N and close
+        self.robot.configure(self.values)
+        if not self._interfaces:
+            self._create_interfaces()
+        if self.lockstep:  # a configured robot starts at sample 0
             self._samples = int(round(self.cfg.sim.duration * self.cfg.timing.control_rate_hz))
             self._delay = deque([0.0] * self.cfg.timing.command_delay_samples)
             self._k = 0
             self._finished = False
             self._started = False
-            self._controller_seen: float | None = None
-            self._published_at = self._accepted_at = time.monotonic()
-            self.create_timer(node.resend_period, self._resend, clock=wall)
-        else:
-            self._stale = True
-            self.create_timer(self.period, self._tick, clock=wall)
-        self._watchdog_trips = 0
+        self.get_logger().info(f"configured: backend '{node.backend}' open, motor off until activate")
+
+    def _create_interfaces(self) -> None:
+        node: NodeParams = self.cfg.node
+        join_run(self, c.PLANT_PARAMETERS, self.values)
+        self.sources = CommandSources(self, c.MOTOR_COMMAND, node.command_source)
+        self._state_pubs = [
+            self.create_lifecycle_publisher(PoseStamped, c.BODY_POSE, qos.SENSOR),
+            self.create_lifecycle_publisher(TwistStamped, c.BODY_TWIST, qos.SENSOR),
+            self.create_lifecycle_publisher(PoseStamped, c.TOE_POSE, qos.SENSOR),
+            self.create_lifecycle_publisher(TwistStamped, c.TOE_TWIST, qos.SENSOR),
+            self.create_lifecycle_publisher(WrenchStamped, c.TOE_FORCE, qos.SENSOR),
+        ]
+        self._clock_pub = (
+            self.create_lifecycle_publisher(ClockMsg, c.CLOCK, qos.CLOCK) if self._backend.simulated_time else None
+        )
+        self._applied_pub = self.create_lifecycle_publisher(WrenchStamped, c.APPLIED_FORCE, qos.SENSOR)
+        self._refused_pub = self.create_lifecycle_publisher(UInt64, c.REFUSED_COMMANDS, qos.LATCHED)
+        reader = qos.COMMAND if self.lockstep else qos.LATEST  # realtime: the newest command only
+        self.create_subscription(WrenchStamped, c.MOTOR_COMMAND, self._on_command_when_active, reader)
         publish_diagnostics(self, node.backend, self._diagnostics)
+        self._interfaces = True
+
+    def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Enable the motor, read the first sample, enable the publishers, start the loop."""
+        return self._transition("activate", state, lambda: self._activate(state))
+
+    def _activate(self, state: LifecycleState) -> None:
+        node: NodeParams = self.cfg.node
+        self._active = True
+        self.robot.activate()
+        self.state = self.robot.read(self.get_clock().now().nanoseconds * 1e-9)
+        super().on_activate(state)  # the lifecycle publishers
+        self._refused_pub.publish(UInt64(data=self.gate.refused_total))
+        self._start_loop()
         self.get_logger().info(
             f"{node.mode} at {self.cfg.timing.control_rate_hz:g} Hz, backend '{node.backend}', "
             f"scenario '{self.cfg.scenario.name}'" + (f", {self._samples} samples" if self.lockstep else "")
         )
         if not self.lockstep:
             self._publish_state()
+
+    def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Stop the loop, 0 N (the backend's ``deactivate``), publish nothing more."""
+        self._stop_loop()
+        self._zero_robot()
+        return super().on_deactivate(state)
+
+    def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Release the device (the backend's ``close``); a later configure opens it again."""
+        self._stop_robot()
+        self.get_logger().info("cleaned up: robot closed")
+        return super().on_cleanup(state)
+
+    def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """0 N and close from any state, then end the process (exit 0) once the answer is out."""
+        self._stop_loop()
+        self._stop_robot()
+        super().on_deactivate(state)
+        self.create_timer(LINGER_S, self._exit, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        return SUCCESS
+
+    def on_error(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Error processing (a transition's unexpected exception): 0 N and close, back to 'unconfigured'."""
+        self._stop_loop()
+        self._stop_robot()
+        super().on_deactivate(state)
+        return SUCCESS
+
+    def _lifecycle_state(self) -> str:
+        if self._loop is not None:
+            return "active"
+        return "inactive" if self._open else "unconfigured"
+
+    def _start_loop(self) -> None:
+        """Start the control loop (on_activate): the realtime timer, or lockstep's start gate and resends."""
+        wall = Clock(clock_type=ClockType.STEADY_TIME)
+        if self.lockstep:
+            self._controller_seen: float | None = None
+            self._published_at = self._accepted_at = time.monotonic()
+            self._loop = self.create_timer(self.cfg.node.resend_period, self._resend, clock=wall)
+        else:
+            self._stale = True
+            self._loop = self.create_timer(self.period, self._tick, clock=wall)
+
+    def _stop_loop(self) -> None:
+        """Stop the control loop (on_deactivate and the error paths): no period runs, no command is
+        awaited; lockstep resumes at the same sample after the next activate."""
+        if self._loop is None:
+            return
+        self.destroy_timer(self._loop)
+        self._loop = None
+        if self.lockstep:
+            self._started = False
+
+    def _on_command_when_active(self, msg: WrenchStamped, info: dict) -> None:
+        if self._loop is not None:  # no sample awaits a command while the node is not active
+            self._on_command(msg, info)
 
     def _publish_state(self) -> None:
         s = self.state
@@ -168,19 +307,29 @@ class PlantNode(Node):
 
     def _stop_robot(self) -> None:
         """0 N and the device released, once, whatever ends the node (a stop, an error, destruction)."""
+        self._zero_robot()
+        self._close_robot()
+
+    def _zero_robot(self) -> None:
+        """0 N (the backend's ``deactivate``), once per configure/activate."""
         if not getattr(self, "_active", False):
             return
         self._active = False
-        log = self.get_logger()
         try:
             self.robot.deactivate()
-            log.info("robot deactivated: motor at 0 N")
+            self.get_logger().info("robot deactivated: motor at 0 N")
         except Exception as exc:
-            log.error(f"robot deactivate failed: {type(exc).__name__}: {exc}")
+            self.get_logger().error(f"robot deactivate failed: {type(exc).__name__}: {exc}")
+
+    def _close_robot(self) -> None:
+        """The device released (the backend's ``close``), once per configure."""
+        if not getattr(self, "_open", False):
+            return
+        self._open = False
         try:
             self.robot.close()
         except Exception as exc:
-            log.error(f"robot close failed: {type(exc).__name__}: {exc}")
+            self.get_logger().error(f"robot close failed: {type(exc).__name__}: {exc}")
 
     def _on_command(self, msg: WrenchStamped, info: dict) -> None:
         f, stamp = msg.wrench.force.z, msg.header.stamp
@@ -243,8 +392,9 @@ class PlantNode(Node):
             "mode": self.cfg.node.mode,
             "control_rate_hz": self.cfg.timing.control_rate_hz,
             "backend": self.cfg.node.backend,
-            "backend_active": self._active,
-            "robot_time_s": f"{self.state.t:.6f}",
+            "backend_active": self._loop is not None,
+            "lifecycle_state": self._lifecycle_state(),
+            "robot_time_s": "" if self.state is None else f"{self.state.t:.6f}",
             "refused_total": self.gate.refused_total,
             **{f"refused_{reason}": n for reason, n in sorted(self.gate.refused.items())},
         }
@@ -256,8 +406,8 @@ class PlantNode(Node):
                 values |= {"latency_p50_ms": f"{lat[0]:.3f}", "latency_p99_ms": f"{lat[1]:.3f}"}
             if self._stale:
                 level, message = WARN, f"no valid motor command for {self.cfg.node.command_timeout:g} s: 0 N"
-        if not self._active:
-            level, message = ERROR, "robot inactive: motor at 0 N"
+        if self._loop is None:
+            level, message = WARN, f"lifecycle state '{self._lifecycle_state()}': motor at 0 N"
         return Status(level, message, values)
 
     def _fail(self, reason: str) -> None:
