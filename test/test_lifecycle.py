@@ -6,7 +6,8 @@ process records every call, so each transition is checked on what reached the "m
 * ``node.autostart:=false``: nothing (no driver call, no state) until configure and activate through
   ``/hopper/plant/change_state``; deactivate: 0 N and the writes stop; activate: they resume; cleanup:
   the device is closed; shutdown: 0 N, close, exit 0;
-* a backend failing in configure or activate: the transition fails, one error line, only 0 N written.
+* a backend failing in configure or activate: the transition fails, one error line, only 0 N written;
+* lockstep (the simulator): deactivate pauses the run, no time passes, activate resumes it.
 
 Absence ("no write before activate") is checked over a window of at least 1 s, at the 250 Hz loop
 rate that is hundreds of periods; everything that must happen is waited for by condition.
@@ -14,6 +15,7 @@ rate that is hundreds of periods; everything that must happen is waited for by c
 
 from __future__ import annotations
 
+import itertools
 import signal
 import time
 from pathlib import Path
@@ -26,11 +28,14 @@ from ros_helpers import (  # noqa: F401 (fixtures)
     node_set_fixture,
     ros_context_fixture,
     ros_domain_fixture,
+    start_node,
+    suite_config,
 )
 from test_driver_seam import _calls, _command, _fake_plant, _wait_for, _writes
 
 from hopper_msgs import contract as c
 from hopper_msgs.ros.conversions import wrench
+from hopper_sim.system.node_table import write_params_file
 
 WAIT_S = 60.0
 QUIET_S = 1.5
@@ -65,7 +70,7 @@ class LifecycleClient:
 @pytest.fixture
 def observer(ros_context):
     """A test node named like the controller (its commands are applied), with a lifecycle client."""
-    cl = ContractClient(ros_context, "impedance_controller", topics=(c.TOE_FORCE,))
+    cl = ContractClient(ros_context, "impedance_controller", topics=(c.TOE_FORCE, c.APPLIED_FORCE))
     try:
         yield cl, LifecycleClient(cl)
     finally:
@@ -189,3 +194,54 @@ def test_a_drive_that_refuses_to_enable_fails_activate_with_zero_newtons(node_se
     node_set.signal("plant", signal.SIGTERM)
     assert node_set.wait("plant", 20.0) == 0, node_log(node_set, "plant")
     assert set(_writes(record)) == {0.0}
+
+
+def _answer(cl: ContractClient, answered: set[int], seconds: float) -> None:
+    """Be the lockstep controller for ``seconds``: answer every new sample with 0 N, stamped like it, and
+    the newest again if none came (the plant re-sends the sample it awaits, which this client's store,
+    keyed by stamp, does not show; a second answer to an answered sample is refused as a duplicate)."""
+    end = time.monotonic() + seconds
+    before = len(answered)
+    while time.monotonic() < end:
+        for ns in sorted(set(cl.state[c.TOE_FORCE]) - answered):
+            cl.publish_command(wrench(ns * 1e-9, 0.0))
+            answered.add(ns)
+        cl.spin_for(0.002)
+    if answered and len(answered) == before:
+        cl.publish_command(wrench(max(answered) * 1e-9, 0.0))
+
+
+def test_lockstep_deactivate_pauses_the_run_and_activate_resumes_it(node_set, tmp_path, observer):
+    cl, lc = observer
+    cfg = suite_config(
+        "node.mode=lockstep", "node.autostart=false", "node.min_subscribers=0", "sim.duration=600", "scenario.name=drop"
+    )
+    start_node(node_set, cfg, write_params_file(cfg, tmp_path / "params.yaml"), "plant")
+    assert lc.set("configure", node_set)
+    cl.command_publisher()  # the lockstep start gate waits for a command publisher
+    assert lc.set("activate", node_set)
+    answered: set[int] = set()
+    deadline = time.monotonic() + WAIT_S
+    while _states(cl) < 100 and time.monotonic() < deadline:
+        _answer(cl, answered, 0.1)
+    assert _states(cl) >= 100, node_log(node_set, "plant")
+
+    assert lc.set("deactivate", node_set)
+    cl.spin_until_quiet(cl.state[c.TOE_FORCE])
+    paused = set(cl.state[c.TOE_FORCE])
+    end = time.monotonic() + QUIET_S
+    while time.monotonic() < end:  # the newest sample answered again and again: no sample is awaited
+        _answer(cl, answered, 0.1)
+    assert set(cl.state[c.TOE_FORCE]) == paused
+
+    assert lc.set("activate", node_set)
+    deadline = time.monotonic() + WAIT_S
+    while _states(cl) < len(paused) + 100 and time.monotonic() < deadline:
+        _answer(cl, answered, 0.1)
+    assert _states(cl) >= len(paused) + 100, node_log(node_set, "plant")
+    cl.spin_until_quiet(cl.applied)
+    period_ns = round(1e9 / cfg.timing.control_rate_hz)
+    for store in (cl.state[c.TOE_FORCE], cl.applied):  # every sample published, every period's force
+        stamps = sorted(store)
+        steps = {b - a for a, b in itertools.pairwise(stamps)}
+        assert stamps[0] == 0 and max(steps) - min(steps) <= 1 and abs(min(steps) - period_ns) <= 1, sorted(steps)
