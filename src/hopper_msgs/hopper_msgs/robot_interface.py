@@ -4,16 +4,21 @@ In the spirit of ros2_control's ``SystemInterface``: the plant node owns the loo
 (NaN/inf refusal, the clamp to ``safety.max_motor_force``, the watchdog, 0 N on every exit path); a
 backend only talks to its robot. A driver package depends on ``hopper_msgs`` alone.
 
-Life cycle (driven by the plant's lifecycle transitions)::
+Life cycle (driven by the plant's lifecycle transitions, ``hopper_sim.nodes.plant``)::
 
-    cls.parameter_groups -> declared by the plant node, filled from the params file like any other
-    backend = cls()
+    cls.parameter_groups -> declared by the plant node at start, filled from the params file like any other
+    backend = cls()             # on_configure, a new instance each time
     backend.configure(params)   # on_configure: open the device, read calibration
     backend.activate()          # on_activate: enable the motor
     state = backend.read(now)   # every period: the newest sample, stamped with the robot's time
     backend.write(f_motor)      # every period: hold f_motor (N, + on the toe) until the next write
-    backend.deactivate()        # on_deactivate (and on every error/stop path): leave 0 N
-    backend.close()             # on_cleanup / shutdown: release the device
+    backend.deactivate()        # on_deactivate (and on every error/stop path, a failed configure or
+                                # activate included): leave 0 N
+    backend.close()             # on_cleanup / shutdown / error processing: release the device
+
+A :class:`RobotInterfaceError` from ``configure`` or ``activate`` fails that lifecycle transition (the
+plant writes 0 N; with ``node.autostart`` the node exits 1); from ``read`` or ``write`` the plant writes
+0 N and exits 1.
 
 Backends are registered under the entry-point group :data:`ENTRY_POINT_GROUP`
 (``name = package.module:Class``); the simulator is registered there exactly like a third-party
