@@ -217,8 +217,9 @@ class ControllerNode(Node):
         """The plant's loop (in this process) read ``state``; ``ref`` is the reference of that sample. The
         command (published too), or None."""
         self.latest_state, self.latest_ref = state, ref
+        answered = self.last_ns
         self._tick()
-        return self.last if self.last is not None and self.last.t == state.t else None
+        return self.last if self.last_ns != answered else None
 
     def outputs_matched(self) -> bool:
         """Every subscriber the graph shows on the command and alpha topics is matched to this node."""

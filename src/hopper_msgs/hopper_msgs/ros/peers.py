@@ -24,7 +24,7 @@ from std_msgs.msg import String
 from .. import contract as c
 from ..params import ParamGroup
 from . import qos
-from .runtime import EXIT_FAILED, NodeFinished
+from .runtime import EXIT_FAILED, NodeFinished, finish
 
 INSTANCE_KEY = "_instance"
 """Key of the random instance id in a parameters message (not a parameter)."""
@@ -107,8 +107,10 @@ def join_run(node: Node, role_topic: str, groups: Mapping[str, ParamGroup]) -> C
     run_id = getattr(node_params, "run_id", "")
 
     def conflict(line: str) -> None:
+        if NodeFinished.raised is not None:
+            return  # already ending
         node.get_logger().error(line)
-        raise NodeFinished(EXIT_FAILED, line)
+        finish(EXIT_FAILED, line)
 
     node._hopper_run_guard = RunGuard(node, role_topic, run_id, instance, c.PARAMETER_TOPICS, conflict)  # type: ignore[attr-defined]
     return publish

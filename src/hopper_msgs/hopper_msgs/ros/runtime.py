@@ -37,10 +37,21 @@ SPIN_TIMEOUT_S = 0.1
 class NodeFinished(Exception):
     """Raised from a callback when the node's run is over; ``code`` is the exit code."""
 
+    raised: NodeFinished | None = None
+    """The last one raised in this process: rclpy's EventsExecutor (C++) does not hand a callback's
+    exception back as it was raised (a ``SystemError``), so the spin loop looks here."""
+
     def __init__(self, code: int = EXIT_OK, reason: str = ""):
         super().__init__(code, reason)
         self.code = code
         self.reason = reason
+        NodeFinished.raised = self
+
+
+def finish(code: int = EXIT_OK, reason: str = "") -> None:
+    """End the run after the current callback (for callbacks of any executor; raising :class:`NodeFinished`
+    from an EventsExecutor callback works too, but that executor logs it as a fatal error)."""
+    NodeFinished(code, reason)
 
 
 class StopRequest:
@@ -73,12 +84,17 @@ def init_rclpy(name: str, args: Sequence[str], **kwargs) -> None:
 
 
 def run_node(
-    name: str, factory: Callable[[], Node | Sequence[Node]], argv: Sequence[str] | None = None, events: bool = False
+    name: str,
+    factory: Callable[[], Node | Sequence[Node]],
+    argv: Sequence[str] | None = None,
+    events: Callable[[Sequence[Node]], bool] | None = None,
 ) -> int:
     """Create the node (or the nodes of one process) with ``factory`` and spin them in one executor until one
     finishes or a signal asks them to stop. A node's ``paced`` :class:`~.pacing.PacedLoop` (if any) is run by
-    the spin loop at its deadlines. ``events``: rclpy's EventsExecutor (C++ event queue, far less work per
-    callback than the SingleThreadedExecutor; always spun with a finite timeout, as it busy-loops without)."""
+    the spin loop at its deadlines. ``events(nodes)`` true: rclpy's EventsExecutor (C++ event queue, far less
+    work per callback than the SingleThreadedExecutor; spun with a finite timeout, as it busy-loops without;
+    it cannot call subscription callbacks that take the message info, so only for nodes without them)."""
+    NodeFinished.raised = None
     stop = StopRequest()
     stop.install()  # before rclpy.init: a Ctrl-C during start-up is a clean stop too
     args = list(sys.argv if argv is None else argv)
@@ -91,7 +107,6 @@ def run_node(
     executor = None
     code = EXIT_OK
     try:
-        executor = EventsExecutor() if events else SingleThreadedExecutor()
         try:
             made = factory()
             nodes = [made] if isinstance(made, Node) else list(made)
@@ -107,6 +122,7 @@ def run_node(
             first = str(exc).splitlines()[0] if str(exc) else ""
             rclpy.logging.get_logger(name).fatal(f"cannot start: {type(exc).__name__}: {first}")
             return EXIT_FAILED
+        executor = EventsExecutor() if events is not None and events(nodes) else SingleThreadedExecutor()
         for node in nodes:
             executor.add_node(node)
         code = _spin(executor, stop, [p for n in nodes if (p := getattr(n, "paced", None)) is not None])
@@ -140,8 +156,14 @@ def _spin(executor: Executor, stop: StopRequest, loops: Sequence[PacedLoop] = ()
                 if (wait := loop.wait(clock())) is not None:
                     timeout = min(timeout, wait)
             executor.spin_once(timeout_sec=timeout)
+            if NodeFinished.raised is not None:
+                return NodeFinished.raised.code  # finish() called in a callback
         except NodeFinished as done:
             return done.code
+        except SystemError:
+            if NodeFinished.raised is None:
+                raise
+            return NodeFinished.raised.code  # raised in a callback of the EventsExecutor
     return EXIT_OK
 
 

@@ -55,8 +55,14 @@ def make_nodes() -> list[Node]:
     return made
 
 
+def in_the_loop(nodes: list[Node]) -> bool:
+    """Realtime: the controller is stepped in the plant's loop and nothing takes message info, so the
+    EventsExecutor serves the rest (parameters, diagnostics) cheaply; lockstep subscribes over topics."""
+    return all(getattr(node, "in_process", True) for node in nodes[:2])
+
+
 def main(argv: list[str] | None = None) -> int:
-    return run_node("control_loop", make_nodes, argv, events=True)
+    return run_node("control_loop", make_nodes, argv, events=in_the_loop)
 
 
 if __name__ == "__main__":
