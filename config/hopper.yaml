@@ -57,7 +57,8 @@
       yield_ratio: 0.5              # beta: share of the toe velocity the reference follows
       contact_force_n: 1.0          # force-sensor reading that counts as touchdown (N)
     node:                           # the ROS 2 nodes (hopper launch / ros2 run)
-      mode: lockstep                # lockstep (plant owns time, deterministic) | realtime (wall timers)
+      mode: lockstep                # lockstep (plant owns time, deterministic) | realtime (wall-clock loop)
+      composition: in_process       # in_process: plant+reference+controller in one process (1 kHz) | separate
       command_timeout: 0.02         # realtime watchdog (s): stale command -> 0 N motor force
       backend: sim                  # robot interface behind the plant node
       min_subscribers: 1            # start once each state topic has this many subscribers (controller + recorders)

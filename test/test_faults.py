@@ -66,12 +66,13 @@ def test_an_impostor_never_drives_the_motor_in_realtime(node_set, ros_context, t
 def test_a_future_stamped_command_from_the_controller_node_never_pins_the_motor(node_set, ros_context, tmp_path):
     """The commander is named like the controller (so it passes the source check): its commands stamped
     ahead of the plant are refused as future, and the watchdog takes the motor to 0 N."""
-    cfg = realtime_config()
+    cfg = realtime_config("node.min_subscribers=0")  # the commander reads the toe force only
     topics = (c.TOE_FORCE, c.APPLIED_FORCE, c.REFUSED_COMMANDS)
     fake = ContractClient(ros_context, "impedance_controller", topics=topics)
     try:
         start_node(node_set, cfg, _params(cfg, tmp_path), "plant")
-        assert fake.spin_until(lambda: len(fake.state[c.TOE_FORCE]) > 20, WAIT_S, node_set)
+        # a simulated robot's time runs once the first valid command came: sample 0 waits for it
+        assert fake.spin_until(lambda: len(fake.state[c.TOE_FORCE]) >= 1, WAIT_S, node_set)
         latest = lambda: max(fake.state[c.TOE_FORCE]) * 1e-9  # noqa: E731
         _publish_for(fake, 0.5, latest, 7.0)  # valid commands: applied
         assert 7.0 in fake.applied.values(), node_log(node_set, "plant")

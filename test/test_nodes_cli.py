@@ -123,13 +123,17 @@ def test_nodes_refuse_bad_start_parameters_with_one_line_and_exit_2(ros_domain, 
     assert len([line for line in out.splitlines() if line.strip()]) == 1
 
 
-def test_hopper_launch_lockstep_runs_to_the_end_and_exits_zero(ros_domain):
+@pytest.mark.parametrize(
+    ("composition", "prefixes"), [("in_process", ("[loop]",)), ("separate", ("[plant]", "[controller]", "[reference]"))]
+)
+def test_hopper_launch_lockstep_runs_to_the_end_and_exits_zero(ros_domain, composition, prefixes):
     env = {**os.environ, "ROS_DOMAIN_ID": str(ros_domain)}
     env.pop("ROS_AUTOMATIC_DISCOVERY_RANGE", None)  # hopper launch sets LOCALHOST itself
-    res = run_hopper(["launch", "--duration", "0.2"], env=env)
+    res = run_hopper(["launch", "--duration", "0.2", "--set", f"node.composition={composition}"], env=env)
     assert res.returncode == 0, res.stdout + res.stderr
-    assert "[plant]" in res.stdout and "lockstep run complete: 200 samples" in res.stdout
-    assert "[controller]" in res.stdout and "[reference]" in res.stdout
+    assert "lockstep run complete: 200 samples" in res.stdout
+    assert all(prefix in res.stdout for prefix in prefixes), res.stdout
+    assert "[hopper.impedance_controller]" in res.stdout and "[hopper.reference]" in res.stdout
     assert "Traceback" not in res.stdout + res.stderr
 
 

@@ -173,7 +173,9 @@ def test_a_stale_reference_gives_no_command(node_set, ros_context, tmp_path):
                     pub.publish(msg)
                 client.spin_for(0.005)
 
-        assert client.spin_until(lambda: len(client.state[c.TOE_FORCE]) > 50, WAIT_S, node_set)
+        # sample 0 waits for the first command (a simulated robot's time starts controlled): the reference
+        # of t = 0 gets it; then, stuck at t = 0, it is stale for every later sample
+        assert client.spin_until(lambda: len(client.state[c.TOE_FORCE]) >= 1, WAIT_S, node_set)
         stream_reference(lambda: 0.0, 1.0)  # a reference stuck at t = 0
         limit_ns = round((cfg.node.command_timeout + cfg.timing.period) * 1e9)
         assert max(client.state[c.TOE_FORCE]) > 10 * limit_ns  # the plant ran on meanwhile
