@@ -42,7 +42,7 @@ from hopper_sim.closed_loop import RunLog, simulate
 from hopper_sim.system.node_table import control_loop, write_params_file
 from hopper_sim.system.processes import NodeSet, ros_env
 from hopper_sim.system.protocol import RECORDER_MATCHED
-from hopper_sim.system.session import command_of, recorder_progress
+from hopper_sim.system.session import command_of
 
 
 def lockstep_rtf(ctx: Context, duration: float, tmp: Path) -> None:
@@ -71,7 +71,7 @@ DESIGNS = ("separate", "in_process")
 controller stepped in the plant's loop."""
 SUMMARY = re.compile(
     r"realtime loop: (\d+) periods, command latency p50 ([\d.]+) ms p99 ([\d.]+) ms.*?own sample ([\d.]+) %, "
-    r"from it or the one before ([\d.]+) %, none \(0 N\) ([\d.]+) %, watchdog trips (\d+)"
+    r"from it or the one before ([\d.]+) %, none \(0 N\) ([\d.]+) %, watchdog trips (\d+), deadlines skipped (\d+)"
 )
 
 
@@ -86,13 +86,15 @@ class RealtimeRun:
     within_one: float = math.nan
     none: float = math.nan
     trips: int = -1
+    skipped: int = -1
     log: RunLog | None = None
     note: str = ""
 
 
 def realtime_run(design: str, rate_hz: float, sim_s: float, tmp: Path, *sets: str) -> RealtimeRun:
-    """One realtime run of ``design`` with the recorder: until the plant has stepped ``sim_s`` simulated
-    seconds (or 3x that in wall time), then every node stopped; the plant's loop summary and the bag."""
+    """One realtime run of ``design`` with the recorder: ``sim_s`` wall seconds from the plant's first
+    period (as many simulated seconds if the loop keeps up), then every node stopped, the plant first;
+    the plant's loop summary and the bag."""
     bag = tmp / f"{design}-{len(list(tmp.iterdir()))}"
     cfg = suite_config(
         "node.mode=realtime", f"timing.control_rate_hz={rate_hz}", f"node.composition={design}",
@@ -107,20 +109,22 @@ def realtime_run(design: str, rate_hz: float, sim_s: float, tmp: Path, *sets: st
         for spec in control_loop(design):
             nodes.start(spec.name, command_of(spec.name, params))
         plant = nodes.children[plant_name]
-        wait_for(lambda: any("simulated time runs" in line for line in plant.lines), 60.0)
+        started = wait_for(lambda: any("simulated time runs" in line for line in plant.lines), 60.0)
         t0 = time.monotonic()
-        wait_for(lambda: recorder_progress(rec.lines) is not None and recorder_progress(rec.lines) >= sim_s,
-                 3 * sim_s + 10.0)
-        wall = time.monotonic() - t0
+        time.sleep(sim_s)  # wall seconds; simulated time keeps up only if the loop does
         nodes.stop(plant_name, timeout=15.0)
+        wall = time.monotonic() - t0
         nodes.stop_all()
         lines = list(plant.lines)
     run = RealtimeRun(design, wall)
+    if not started:
+        run.note = "the plant never let simulated time run (no command, or subscribers not matched)"
     summary = next((m for line in lines if (m := SUMMARY.search(line))), None)
     if summary is None:
         run.note = next((line for line in lines if "realtime loop:" in line), "no loop summary")
     else:
-        n, p50, p99, own, within, none, trips = summary.groups()
+        n, p50, p99, own, within, none, trips, skipped = summary.groups()
+        run.skipped = int(skipped)
         run.periods, run.p50_ms, run.p99_ms = int(n), float(p50), float(p99)
         run.own, run.within_one, run.none, run.trips = float(own), float(within), float(none), int(trips)
     try:
@@ -132,10 +136,11 @@ def realtime_run(design: str, rate_hz: float, sim_s: float, tmp: Path, *sets: st
     return run
 
 
-def wait_for(done, timeout: float) -> None:
+def wait_for(done, timeout: float) -> bool:
     deadline = time.monotonic() + timeout
     while not done() and time.monotonic() < deadline:
         time.sleep(0.05)
+    return done()
 
 
 def offline(sim_s: float, *sets: str) -> RunLog:
@@ -184,6 +189,7 @@ def print_loop(runs: list[RealtimeRun], rate_hz: float) -> None:
         ("state-to-command latency p50 ms", lambda r: f"{r.p50_ms:.3f}"),
         ("state-to-command latency p99 (< 1.0) ms", lambda r: f"{r.p99_ms:.3f}"),
         ("watchdog trips (target 0)", lambda r: f"{r.trips}"),
+        ("deadlines skipped (loop > 1 period late)", lambda r: f"{r.skipped}"),
     ]
     for label, cell in rows:
         print(f"    {label:44}" + "".join(cell(r).rjust(14) for r in runs))

@@ -102,6 +102,7 @@ class ControllerNode(Node):
         self._alpha_pub = self.create_publisher(Float64, c.ALPHA, qos.COMMAND)
         self.states, self.refs = SampleBuffer(5), SampleBuffer(2)
         self.last: ControlOutput | None = None
+        self._unpublished: ControlOutput | None = None
         self.last_ns = -1
         self.latest_state: RobotState | None = None
         self.latest_ref: ToeReference | None = None
@@ -215,11 +216,20 @@ class ControllerNode(Node):
 
     def step_in_loop(self, state: RobotState, ref: ToeReference) -> ControlOutput | None:
         """The plant's loop (in this process) read ``state``; ``ref`` is the reference of that sample. The
-        command (published too), or None."""
+        command, or None; it is published by :meth:`publish_in_loop`, once the plant has written it."""
         self.latest_state, self.latest_ref = state, ref
         answered = self.last_ns
         self._tick()
-        return self.last if self.last_ns != answered else None
+        if self.last_ns == answered:
+            return None
+        self._unpublished = self.last
+        return self.last
+
+    def publish_in_loop(self) -> None:
+        """Publish the command and alpha of the last :meth:`step_in_loop` (after the motor got it)."""
+        if self._unpublished is not None:
+            self._publish(self._unpublished)
+            self._unpublished = None
 
     def outputs_matched(self) -> bool:
         """Every subscriber the graph shows on the command and alpha topics is matched to this node."""
@@ -248,7 +258,8 @@ class ControllerNode(Node):
     def _compute(self, st: RobotState, ref: ToeReference, ns: int) -> None:
         self.last = self.controller.step(st, ref)
         self.last_ns = ns
-        self._publish(self.last)
+        if not self.in_process:
+            self._publish(self.last)
 
     def _publish(self, out: ControlOutput) -> None:
         self._cmd_pub.publish(wrench(out.t, out.f_motor))

@@ -76,13 +76,18 @@ class ReferenceNode(Node):
     def publish_at(self, t: float) -> None:
         self.reference_at(t)
 
-    def reference_at(self, t: float) -> ToeReference:
-        """The reference of ``t`` (Eq. 26-27, or the drop), published on the reference topics."""
+    def reference_at(self, t: float, publish: bool = True) -> ToeReference:
+        """The reference of ``t`` (Eq. 26-27, or the drop), published on the reference topics (or later,
+        with :meth:`publish`)."""
         ref = toe_reference(t, self.scenario, self.reference)
+        if publish:
+            self.publish(ref)
+        return ref
+
+    def publish(self, ref: ToeReference) -> None:
         pose, twist = reference_messages(ref)
         self._pose_pub.publish(pose)
         self._twist_pub.publish(twist)
-        return ref
 
     def outputs_matched(self) -> bool:
         """Every subscriber the graph shows on the reference topics is matched to this node."""

@@ -2,8 +2,9 @@
 
 An rclpy wall timer at 1 kHz in a Python executor fires late and in bursts (the executor rebuilds its
 wait set for every callback); the node's own loop keeps its period better: the spin loop waits for
-DDS work only until the next deadline, then calls the loop's callback. A loop that falls more than
-one period behind does not burst to catch up: the deadlines it missed are skipped and counted.
+DDS work only until the next deadline, then calls the loop's callback. A call that comes so late that
+the next deadline has passed too does not make the loop burst to catch up (periods of no length, for
+a real robot): the deadlines it missed are skipped and counted, and the grid of deadlines is kept.
 """
 
 from __future__ import annotations
@@ -42,9 +43,8 @@ class PacedLoop:
         if self.deadline is None or now < self.deadline:
             return False
         self.deadline += self.period
-        behind = now - self.deadline
-        if behind > self.period:
-            missed = int(behind // self.period)
+        if self.deadline <= now:  # the next deadline has passed too: skip to the first one still ahead
+            missed = int((now - self.deadline) // self.period) + 1
             self.skipped += missed
             self.deadline += missed * self.period
         self.callback()

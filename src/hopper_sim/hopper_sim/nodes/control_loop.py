@@ -22,7 +22,7 @@ from rclpy.node import Node
 from hopper_controller.nodes.impedance_controller import ControllerNode
 from hopper_controller.nodes.reference import ReferenceNode
 from hopper_msgs.ros.runtime import run_node
-from hopper_msgs.types import ControlOutput, RobotState
+from hopper_msgs.types import ControlOutput, RobotState, ToeReference
 
 from .plant import PlantNode
 
@@ -33,9 +33,18 @@ class InProcessController:
     def __init__(self, reference: ReferenceNode, controller: ControllerNode):
         self.reference = reference
         self.controller = controller
+        self._ref: ToeReference | None = None
 
     def step_in_loop(self, state: RobotState) -> ControlOutput | None:
-        return self.controller.step_in_loop(state, self.reference.reference_at(state.t))
+        self._ref = self.reference.reference_at(state.t, publish=False)
+        return self.controller.step_in_loop(state, self._ref)
+
+    def publish(self) -> None:
+        """Publish the reference, command and alpha of the last step (the plant calls it after its write)."""
+        if self._ref is not None:
+            self.reference.publish(self._ref)
+            self._ref = None
+        self.controller.publish_in_loop()
 
     def outputs_matched(self) -> bool:
         return self.reference.outputs_matched() and self.controller.outputs_matched()

@@ -1,7 +1,10 @@
 """Realtime loop statistics of the plant (ROS-free): command latency and missed control periods.
 
-Latency of sample k: wall time from publishing state k to receiving the command stamped k. Two
-shares of missed control periods are counted at each tick:
+Latency of sample k: wall time from publishing state k to receiving the command stamped k (separate
+processes), or from reading sample k to writing its command (the controller in the plant's loop).
+Every applied period is counted by the age of its command (:meth:`LoopStats.applied`: 0 = computed
+from the period's own sample, None = no valid command, 0 N). Two shares of missed control periods are
+counted at each tick of separate processes:
 
 * ``late``: the command of the sample published at the previous tick is not in yet (a loop with no
   command delay would have missed this period);

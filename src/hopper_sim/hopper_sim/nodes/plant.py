@@ -109,6 +109,9 @@ class LocalController(Protocol):
     def outputs_matched(self) -> bool:
         """Every discovered subscriber of the controller's outputs is matched (nothing recorded is lost)."""
 
+    def publish(self) -> None:
+        """Publish what the last step computed (reference, command, alpha), after the motor got it."""
+
 
 SEPARATE_RUNS = (
     "Two runs on one ROS_DOMAIN_ID and namespace mix their data: give each its own ROS_DOMAIN_ID, or its own"
@@ -147,6 +150,7 @@ class PlantNode(LifecycleNode):
         self._failure: Exception | None = None  # what failed the last transition
         self._autostarting = False
         self.state = None
+        self._applied = None
         self.period = self.cfg.timing.period
         self.gate = CommandGate(node.command_timeout)
         self._warn = Throttle(WARN_THROTTLE_S)
@@ -335,16 +339,24 @@ class PlantNode(LifecycleNode):
         self._write(f_motor)
         self.state = self._read()
 
-    def _write(self, f_motor: float) -> None:
+    def _write(self, f_motor: float, publish: bool = True) -> None:
         """Write ``f_motor``, clamped to ``safety.max_motor_force``, for the period starting at the current
-        sample. The clamp is here, for every backend; NaN never gets this far."""
+        sample. The clamp is here, for every backend; NaN never gets this far. ``plant/applied_force`` is
+        published now, or by :meth:`_flush_applied`."""
         f = min(max(f_motor, -self.max_force), self.max_force)
         try:
             self.robot.write(f)
         except Exception as exc:
             self._robot_failed("write", exc)
         held = self.robot.applied_force
-        self._applied_pub.publish(wrench(self.state.t, f if held is None else held))  # held, or what it was told
+        self._applied = wrench(self.state.t, f if held is None else held)  # what the robot held, or was told
+        if publish:
+            self._flush_applied()
+
+    def _flush_applied(self) -> None:
+        if self._applied is not None:
+            self._applied_pub.publish(self._applied)
+            self._applied = None
 
     def _read(self):
         try:
@@ -454,7 +466,7 @@ class PlantNode(LifecycleNode):
         level, message = OK, "running"
         if not self.lockstep:
             values |= {"periods": self.stats.periods, "late": self.stats.late, "missed": self.stats.missed,
-                       "watchdog_trips": self._watchdog_trips}
+                       "watchdog_trips": self._watchdog_trips, "deadlines_skipped": self.paced.skipped}
             if (lat := self.stats.latency_ms()) is not None:
                 values |= {"latency_p50_ms": f"{lat[0]:.3f}", "latency_p99_ms": f"{lat[1]:.3f}"}
             if self._stale:
@@ -532,12 +544,18 @@ class PlantNode(LifecycleNode):
         self.stats.sample_published(stamp_ns(to_stamp(self.state.t)), time.monotonic())
 
     def _tick_local(self) -> None:
-        """Realtime, controller in this process: read sample k, publish it, step the controller on it and
-        write its command (after ``timing.command_delay_samples``), all in this period."""
+        """Realtime, controller in this process: read sample k, step the controller on it and write its
+        command (after ``timing.command_delay_samples``), then publish the sample and what was computed
+        from it: the state-to-command latency holds no publishing."""
         start = time.monotonic()
         self.state = self._read()
-        t = self.state.t
+        self._step_local(start)
         self._publish_state()
+        self._local.publish()
+        self._flush_applied()
+
+    def _step_local(self, start: float) -> None:
+        t = self.state.t
         out = self._local.step_in_loop(self.state)
         if out is not None:
             reason = self.gate.offer_realtime(out.t, out.f_motor, t, LOCAL)
@@ -551,7 +569,7 @@ class PlantNode(LifecycleNode):
         self._delay.append((self.gate.force_at(t), age))
         f, age = self._delay.popleft()
         self.stats.applied(None if age is None else age + len(self._delay))
-        self._write(f)
+        self._write(f, publish=False)
         self.stats.latencies.append(time.monotonic() - start)
 
     def _armed(self, t: float) -> bool:
@@ -614,7 +632,8 @@ class PlantNode(LifecycleNode):
         log = self.get_logger()
         log.info(self.gate.summary())
         if not self.lockstep:
-            log.info(f"{self.stats.summary()}, watchdog trips {self._watchdog_trips}")
+            log.info(f"{self.stats.summary()}, watchdog trips {self._watchdog_trips}, "
+                     f"deadlines skipped {self.paced.skipped}")
 
     def destroy_node(self) -> None:
         self._stop_robot()  # also when the node is destroyed without a stop (an exception in a caller)
