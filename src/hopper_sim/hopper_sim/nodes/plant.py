@@ -551,7 +551,8 @@ class PlantNode(LifecycleNode):
         self.state = self._read()
         self._step_local(start)
         self._publish_state()
-        self._local.publish()
+        if self._running:  # before, the readers of the outputs may not be matched yet: sample 0's wait
+            self._local.publish()
         self._flush_applied()
 
     def _step_local(self, start: float) -> None:

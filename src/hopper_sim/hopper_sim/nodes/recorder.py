@@ -26,7 +26,8 @@ from pathlib import Path
 import rclpy
 from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import ParameterException
-from rclpy.executors import SingleThreadedExecutor
+from rclpy.executors import Executor
+from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from rclpy.serialization import deserialize_message
@@ -236,7 +237,7 @@ class RecorderNode(Node):
         return code
 
 
-def _drain(executor: SingleThreadedExecutor, node: RecorderNode) -> None:
+def _drain(executor: Executor, node: RecorderNode) -> None:
     """Take what DDS has already delivered (the publishers may have sent their last samples)."""
     start = time.monotonic()
     while time.monotonic() - node.last_message < DRAIN_QUIET_S and time.monotonic() - start < DRAIN_MAX_S:
@@ -265,7 +266,7 @@ def main(argv: list[str] | None = None) -> int:
         except (ParamError, ParameterException, OSError) as exc:
             rclpy.logging.get_logger("recorder").fatal(f"invalid parameters: {exc}")
             return EXIT_BAD_PARAMS
-        executor = SingleThreadedExecutor()
+        executor = EventsExecutor()  # half the CPU of the SingleThreadedExecutor for 1 kHz topics (bench/nodes.py)
         executor.add_node(node)
         while not stop["flag"]:
             executor.spin_once(timeout_sec=0.1)
