@@ -166,3 +166,16 @@ def test_an_integer_for_a_float_parameter_is_accepted_at_run_time_as_the_service
         assert not counts.successful  # an integer for a string parameter is still refused
     finally:
         node.destroy_node()
+
+
+def test_per_sample_writers_ride_out_a_starved_reader_and_never_block():
+    """Issue 9: with KEEP_LAST 100 a recorder starved of CPU for a moment lost samples the writers had already
+    dropped (test_recorder_starved); KEEP_ALL would make a slow subscriber block the loop. Realtime readers
+    take the newest sample and must not wait for the repair of an older one."""
+    per_sample = (*c.STATE_TOPICS, *c.REFERENCE_TOPICS, c.MOTOR_COMMAND, c.ALPHA, c.CLOCK, c.APPLIED_FORCE)
+    for name in per_sample:
+        spec = c.TOPIC_BY_NAME[name].qos
+        assert (spec.reliability, spec.durability, spec.history) == ("reliable", "volatile", "keep_last"), name
+        assert spec.depth >= 5 * 1000, f"{name}: {spec.depth} samples are less than 5 s at 1 kHz"
+    assert c.LATEST_QOS.reliability == "best_effort" and c.LATEST_QOS.history == "keep_last"
+    assert profile(c.LATEST_QOS).reliability == ReliabilityPolicy.BEST_EFFORT

@@ -5,18 +5,37 @@ work). ``/clock`` is absolute, as ROS 2 expects it.
 
 QoS (the reasons are part of the contract):
 
-* State, force and reference (:data:`SENSOR_QOS`): RELIABLE, KEEP_LAST 100, VOLATILE. A lockstep
-  plant waits for the command of every sample, so no sample may be lost; and the recorder must see
-  every 1 kHz sample. Depth 100 rides out 100 ms of a slow subscriber. A BEST_EFFORT subscriber
-  (e.g. a visualiser with the sensor-data profile) still matches a RELIABLE publisher.
-* Motor command and alpha (:data:`COMMAND_QOS`): RELIABLE, KEEP_LAST 100, VOLATILE. A lost command
-  would stall lockstep; in realtime mode the plant only uses the newest, the depth is for recorders
-  (with 10, a recorder busy for 10 ms lost commands: KEEP_LAST lets the writer overwrite unacked ones).
-  VOLATILE: a late-joining plant must never act on a stale command.
-* ``/clock`` (:data:`CLOCK_QOS`): RELIABLE, KEEP_LAST 100: in lockstep the reference publishes one
-  sample per /clock, so none may be lost; rclpy's sim-time subscriptions (any reliability) match it.
-* Realtime subscribers (:data:`LATEST_QOS`, a subscriber-side choice): RELIABLE, KEEP_LAST 5.
-  A realtime node acts on the newest inputs only; with a deep reader a node that fell behind once
+* Writers of every per-sample topic (:data:`SENSOR_QOS`, :data:`COMMAND_QOS`, :data:`CLOCK_QOS`):
+  RELIABLE, KEEP_LAST :data:`WRITER_DEPTH` (10000: 10 s at the paper's 1 kHz), VOLATILE. A lockstep
+  plant waits for the command of every sample, and recorders must get every sample. A RELIABLE writer
+  repairs a sample only while it is in its history, and a KEEP_LAST writer drops its oldest sample
+  when the history is full *whether or not every reader has acknowledged it*. A reader whose process
+  is starved of CPU for a moment (a loaded machine; SIGSTOP in ``test/test_recorder_starved.py``)
+  takes and acknowledges nothing meanwhile, the transport drops what does not fit, and the samples
+  must be repaired from the writer's history afterwards, which Fast DDS does 1-3 s after the reader
+  resumes (its default heartbeat is every 3 s). With the former depth 100 a recorder stopped for
+  1.5 s lost 446 of 2000 samples per topic in lockstep (the plant paces on the controller, not on
+  the recorder) and 251 at 250 Hz in realtime; under load the suite lost samples to the recorder and
+  to its test client that way. 10000 covers a stall of several seconds at 1 kHz and far more in
+  lockstep (100-400 samples per wall second here). KEEP_LAST, not KEEP_ALL: a writer never blocks,
+  so neither a realtime loop nor a lockstep run waits for a slow or dead subscriber; whatever a reader
+  still loses the recorder reports as gaps. Memory: a VOLATILE writer keeps only what some reader has
+  not acknowledged (the simulated plant at 1 kHz: 82 MB resident instead of 76 MB; 121 MB after a
+  recorder had been stopped for 10 s, about the bound). Before a node's writers go (the end of a run,
+  Ctrl-C) it waits, bounded, for its readers' acknowledgments (``hopper_msgs.ros.delivery``). A
+  BEST_EFFORT subscriber (e.g. a visualiser with the sensor-data profile) still matches.
+* Motor command and alpha (:data:`COMMAND_QOS`): a lost command would stall lockstep. VOLATILE: a
+  late-joining plant must never act on a stale command.
+* ``/clock`` (:data:`CLOCK_QOS`): in lockstep the reference publishes one sample per /clock, so none
+  may be lost; rclpy's sim-time subscriptions (any reliability) match it.
+* Realtime subscribers (:data:`LATEST_QOS`, a subscriber-side choice): BEST_EFFORT, KEEP_LAST 5.
+  A realtime node acts on the newest inputs only. A RELIABLE reader delivers in order, so one sample
+  the transport dropped (the node was starved) holds back every later one until the writer repairs
+  it: with the deep writer histories above the loop took 0.8 s to get control back after the
+  controller had been stopped 0.5 s at 250 Hz (0.02 s with the former depth 100, which repaired or
+  gave up lost samples sooner); a BEST_EFFORT reader skips a lost sample and has the newest at once
+  (0.01 s).
+  A BEST_EFFORT reader matches the RELIABLE writers. With a deep reader a node that fell behind once
   works through a backlog of stale samples and never catches up (its commands then trip the
   watchdog). 5, not 1: the five state topics of one sample must all arrive to be paired by stamp.
 * Diagnostics of the plant node (not part of what a hardware driver must meet): the applied motor
@@ -65,10 +84,12 @@ class QosSpec:
     history: str = "keep_last"
 
 
-SENSOR_QOS = QosSpec(100)
-COMMAND_QOS = QosSpec(100)
-CLOCK_QOS = QosSpec(100)
-LATEST_QOS = QosSpec(5)
+WRITER_DEPTH = 10_000
+"""History of every per-sample writer: 10 s at the paper's 1 kHz (see the QoS notes above)."""
+SENSOR_QOS = QosSpec(WRITER_DEPTH)
+COMMAND_QOS = QosSpec(WRITER_DEPTH)
+CLOCK_QOS = QosSpec(WRITER_DEPTH)
+LATEST_QOS = QosSpec(5, reliability="best_effort")
 LATCHED_QOS = QosSpec(1, durability="transient_local")
 
 

@@ -8,6 +8,10 @@ signal only asks the spin loop to stop, so the node's :meth:`on_stop` (a summary
 command) still runs with a live context and its log lines reach ``/rosout``; only then are the node,
 the executor and the context torn down, in that order. A signal during start-up (before the node
 exists) ends the process the same way, with exit code 0 and no traceback.
+
+Before the node's writers go, :func:`~hopper_msgs.ros.delivery.deliver_pending` waits (bounded) until every
+matched reliable reader has acknowledged what they wrote: a reader that was starved of CPU near the end
+(a recorder on a loaded machine) still gets its repairs, which a deleted writer can no longer send.
 """
 
 from __future__ import annotations
@@ -25,6 +29,7 @@ from rclpy.signals import SignalHandlerOptions
 
 from ..params import ParamError
 from ..robot_interface import RobotInterfaceError
+from .delivery import deliver_pending
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_PARAMS = 0, 1, 2
 SPIN_TIMEOUT_S = 0.1
@@ -107,6 +112,7 @@ def run_node(name: str, factory: Callable[[], Node], argv: Sequence[str] | None 
         signal.signal(signal.SIGTERM, signal.SIG_IGN)
         if node is not None:
             _on_stop(node, code)
+            deliver_pending(node)
             executor.remove_node(node)
             node.destroy_node()
         executor.shutdown(timeout_sec=1.0)

@@ -141,10 +141,12 @@ class RecorderNode(Node):
     @staticmethod
     def _qos(spec: c.QosSpec) -> QoSProfile:
         """The publisher's profile with a KEEP_ALL reader: DDS acknowledges every sample as it arrives, however
-        far this Python process is behind. A KEEP_LAST reader (depth 1000, as before) overwrites the oldest
-        unprocessed samples when a loaded machine starves the recorder for more than its depth, which
-        leaves a gap in the middle of the bag: a likely cause (not proven) of a gap seen under load. The
-        writers' KEEP_LAST 100 history still bounds how long the recorder's DDS threads may stall."""
+        far this Python process is behind (up to Fast DDS's default 5000 unread samples per topic; beyond
+        that it stops acknowledging and the writer keeps them). A KEEP_LAST reader (depth 1000, as before)
+        overwrites the oldest unprocessed samples when the recorder is starved for more than its depth.
+        What the transport drops while the whole process is starved (its DDS threads too) comes back as
+        repairs from the writers' histories, which the contract makes 10000 samples deep (at depth 100
+        they were lost: ``test/test_recorder_starved.py``); whatever still goes missing is counted as gaps."""
         return qos.profile(dataclasses.replace(spec, history="keep_all", depth=max(spec.depth, MIN_DEPTH)))
 
     def _callback(self, name: str, relative: str, msgtype: str):
