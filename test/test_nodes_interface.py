@@ -150,6 +150,27 @@ def test_grid_coverage_counts_missing_samples_at_the_start_and_inside():
     assert grid_gaps([], True).describe(1e-3) == "nothing received"
 
 
+def test_grid_coverage_knows_how_far_a_topic_got_and_counts_a_missing_tail():
+    """What the recorder's progress line and its end-of-run check use (issue 9: a topic whose samples
+    still waited for repairs when the writer went lost its tail, which nothing counted)."""
+    ms = 1_000_000
+    cov = GridCoverage(ms, from_zero=True)
+    assert cov.last_k() is None
+    for k in (*range(5, 10), *range(12, 20), 15):  # a late start, a hole at 10-11, a duplicate
+        cov.add(k * ms)
+    assert cov.last_k() == 19
+    g = cov.gaps(end_k=25)  # the run went on to sample 25 on the other topics
+    assert (g.missing_start, g.missing_inside, g.missing_end, g.missing) == (5, 2, 6, 13)
+    assert "6 missing at the end (last sample t = 0.019 s)" in g.describe(1e-3)
+    assert cov.gaps(end_k=19).missing_end == 0 and cov.gaps().missing_end == 0
+    assert g.as_dict()["missing_end"] == 6
+    wall = GridCoverage(ms, from_zero=False)  # system clock: stamps far from 0, the same answers
+    base = 1_700_000_000_000
+    for k in (base, base + 1, base + 3):
+        wall.add(k * ms)
+    assert wall.last_k() == base + 3 and wall.gaps(end_k=base + 5).missing_end == 2
+
+
 def test_the_locked_controller_keeps_commanding_and_its_summary_counts_by_reason():
     gate = CommandGate(timeout=0.02)
     assert gate.offer_realtime(0.010, 1.0, 0.010, source="A") is None

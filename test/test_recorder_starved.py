@@ -99,19 +99,12 @@ def test_a_recorder_stopped_in_realtime_loses_nothing_once_it_is_matched(node_se
     for name in ("recorder", "reference", "controller", "plant"):
         node_set.start(name, command_of(name, params))
     rec = node_set.children["recorder"]
-
-    def following() -> int | None:
-        return next((i for i, line in enumerate(rec.lines) if "following its simulated time" in line), None)
-
-    def sim_progress() -> float:
-        """The recorder's bag time once it follows the plant's clock (before that it is the system clock)."""
-        i = following()
-        return (recorder_progress(rec.lines[i:]) or 0.0) if i is not None else 0.0
-
-    wait_for(lambda: set(PLANT_TOPICS) <= recorder_matched(rec.lines) and sim_progress() >= 0.3, "recording", rec.lines)
+    progress = lambda: recorder_progress(rec.lines) or 0.0  # noqa: E731 (complete on every state topic, robot time)
+    wait_for(lambda: set(PLANT_TOPICS) <= recorder_matched(rec.lines) and progress() >= 0.3, "recording", rec.lines)
     stop_for(node_set, "recorder")
-    resumed = sim_progress()
-    wait_for(lambda: sim_progress() >= resumed + 1.0, "resuming", rec.lines)
+    resumed = progress()
+    # the samples of the stall come back as repairs, some seconds later; then the run goes on for a while
+    wait_for(lambda: progress() >= resumed + STOP_S + 1.0, "repairs", rec.lines)
     for name in ("plant", "controller", "reference"):
         assert node_set.stop(name) == 0, "\n".join(node_set.children[name].lines[-20:])
     assert node_set.stop("recorder", timeout=15.0) == 0, "\n".join(rec.lines[-30:])
@@ -147,3 +140,36 @@ def test_a_starved_recorder_killed_then_repaired_keeps_a_gap_free_prefix(node_se
     offline = simulate(cfg)
     for name in ("z_b", "z_t", "f_contact", "f_motor", "alpha"):
         np.testing.assert_allclose(run.signals[name], getattr(offline, name)[:m], rtol=0, atol=1e-9, err_msg=name)
+
+
+def test_a_recorder_that_misses_the_end_of_a_lockstep_run_says_so(node_set, tmp_path):
+    """The recorder is stopped from mid-run until every writer is gone, so the tail is lost for good (the
+    writers wait for its acknowledgments, bounded, then go): it must count the tail as missing and exit 1,
+    not close a shorter bag as if it were the whole run."""
+    cfg = suite_config("sim.duration=1.5").with_values(
+        {"node.min_subscribers": 2, "bag.output": str(tmp_path / "bag")}
+    )
+    n = round(cfg.sim.duration * cfg.timing.control_rate_hz)
+    params = write_params_file(cfg, tmp_path / "params.yaml")
+    for name in ("recorder", "reference", "controller"):
+        node_set.start(name, command_of(name, params))
+    rec = node_set.children["recorder"]
+    wait_for(lambda: set(UPSTREAM) <= recorder_matched(rec.lines), "matching", rec.lines)
+    node_set.start("plant", command_of("plant", params))
+    wait_for(lambda: (recorder_progress(rec.lines) or 0.0) >= 0.3, "recording", rec.lines)
+    node_set.signal("recorder", signal.SIGSTOP)
+    try:
+        assert node_set.wait("plant", WAIT_S) == 0, "\n".join(node_set.children["plant"].lines[-20:])
+        for name in ("controller", "reference"):
+            node_set.signal(name, signal.SIGINT)
+        for name in ("controller", "reference"):
+            assert node_set.wait(name, 30.0) == 0, "\n".join(node_set.children[name].lines[-20:])
+    finally:
+        node_set.signal("recorder", signal.SIGCONT)
+    assert "not acknowledged by every reader" in "\n".join(node_set.children["plant"].lines)
+    assert node_set.stop("recorder", timeout=15.0) == 1, "\n".join(rec.lines[-30:])
+    assert "lockstep samples lost inside the run or at its end" in "\n".join(rec.lines)
+    gaps = bag_gaps(tmp_path / "bag")
+    for topic in c.STATE_TOPICS:
+        g = gaps[topic]
+        assert g["missing_end"] > 0 and g["last_k"] + g["missing_end"] == n - 1, f"{topic}: {g}"

@@ -10,6 +10,11 @@
 * The bag is flushed every ``bag.flush_period`` wall seconds; SIGINT/SIGTERM stop the recording,
   drain what DDS has delivered, close the bag and log received vs written counts (also stored in
   ``custom_data`` ``hopper.recorder``). Exit 0, or 1 if a received message was not written.
+* Gaps per stamped topic (missing at the start, inside, and at the end once the run is over) in the log
+  and in ``custom_data`` ``hopper.gaps``; lockstep samples lost in the run: exit 1.
+* The progress line (``recording: bag time X s``, every second) gives the stamp every checked topic has
+  got to (:meth:`RecorderNode.complete_to_ns`), not the newest message: after a stall a topic waits in
+  DDS for its repairs, and launchers and tests wait on this.
 """
 
 from __future__ import annotations
@@ -134,9 +139,46 @@ class RecorderNode(Node):
 
     def _progress(self) -> None:
         n = sum(self.received.values())
-        if n and n != self._reported:
+        if n and n != self._reported and (t := self.complete_to_ns()) is not None:
             self._reported = n
-            self.get_logger().info(f"{RECORDER_PROGRESS} {self.last_stamp * 1e-9:.3f} s, {n} messages")
+            self.get_logger().info(f"{RECORDER_PROGRESS} {t * 1e-9:.3f} s, {n} messages")
+
+    def _checked_topics(self) -> tuple[str, ...]:
+        """Grid topics that must go on to the run's end together: in lockstep all of them (one message per
+        sample each), in realtime the plant's state topics (published together every period)."""
+        topics = GRID_TOPICS if self.cfg.node.mode == "lockstep" else c.STATE_TOPICS
+        return tuple(t for t in topics if t in self.subs)
+
+    def _lockstep_last_k(self) -> int | None:
+        """The last sample of a lockstep run, from the parameters the plant published (None if unknown)."""
+        plant = self.node_params.get(c.PLANT_PARAMETERS)
+        if self.cfg.node.mode != "lockstep" or not plant:
+            return None
+        try:
+            return int(round(float(plant["sim.duration"]) * float(plant["timing.control_rate_hz"]))) - 1
+        except (KeyError, TypeError, ValueError):
+            return None
+
+    def complete_to_ns(self) -> int | None:
+        """Stamp every checked topic has got to (and, in lockstep, alpha, which has one message per sample but
+        no stamp); the last receive time if no checked topic is recorded; None while one has nothing yet.
+        A RELIABLE reader delivers in order, so everything up to it is in the bag, or lost for good and
+        counted as a gap. Launchers and tests wait on this, not on the newest message: after a stall a
+        topic waits in DDS for its repairs and is behind the others."""
+        topics = self._checked_topics()
+        if not topics:
+            return self.last_stamp
+        ends = [cov.last_k() if (cov := self.coverage.get(t)) else None for t in topics]
+        if None in ends:
+            return None
+        period = round(self.cfg.timing.period * 1e9)
+        k = min(ends)
+        if self.cfg.node.mode == "lockstep" and c.ALPHA in self.subs:
+            alphas = self.received[self.resolve_topic_name(c.ALPHA)]
+            if not alphas:
+                return None
+            k = min(k, alphas - 1)
+        return k * period
 
     @staticmethod
     def _qos(spec: c.QosSpec) -> QoSProfile:
@@ -189,7 +231,19 @@ class RecorderNode(Node):
         return None
 
     def gaps(self) -> dict[str, Gaps]:
-        return {topic: cov.gaps() for topic, cov in sorted(self.coverage.items())}
+        """Per stamped topic. Once the run is over (no publisher left on the checked topics,
+        :meth:`_checked_topics`), a checked topic that stopped before the others also counts the samples
+        after its last one as ``missing_end`` (they were still waiting for repairs when their writer went);
+        a recorder stopped while the run goes on just ends the bag there."""
+        checked = self._checked_topics()
+        over = all(self.subs[t].get_publisher_count() == 0 for t in checked)
+        ends = [k for t in checked if (cov := self.coverage.get(t)) and (k := cov.last_k()) is not None]
+        end_k = max(ends) if ends and over else None
+        if over and (last := self._lockstep_last_k()) is not None:
+            end_k = last
+        return {
+            topic: cov.gaps(end_k if topic in checked else None) for topic, cov in sorted(self.coverage.items())
+        }
 
     def run_parameters(self) -> dict:
         """The run's parameters: the recorder's own, overridden by what the plant, controller and
@@ -223,10 +277,10 @@ class RecorderNode(Node):
             if g.missing:
                 log.warning(f"gaps: {topic}: {g.describe(self.cfg.timing.period)} (of {g.received + g.missing})")
         lockstep_loss = self.cfg.node.mode == "lockstep" and any(
-            gaps[t].missing_inside for t in c.STATE_TOPICS if t in gaps
+            gaps[t].missing_inside or gaps[t].missing_end for t in self._checked_topics() if t in gaps
         )
         if lockstep_loss:
-            log.error("lockstep samples lost inside the run (see the gaps above): the bag is incomplete")
+            log.error("lockstep samples lost inside the run or at its end (see the gaps above): the bag is incomplete")
             code = EXIT_FAILED
         if mixed:
             log.error(f"the bag mixes runs: {mixed}; do not analyze it")

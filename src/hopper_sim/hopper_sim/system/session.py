@@ -51,7 +51,7 @@ def recorder_matched(lines: list[str]) -> set[str]:
 
 
 def recorder_progress(lines: list[str]) -> float | None:
-    """Bag time (s) of the recorder's latest progress line."""
+    """Bag time (s) of the recorder's latest progress line: every stamped topic it checks has got that far."""
     text = _last(lines, RECORDER_PROGRESS)
     return float(text.split(" s,")[0]) if text else None
 
