@@ -7,6 +7,7 @@ DDS run must reproduce to 1e-9 in every stamped signal.
 from __future__ import annotations
 
 import signal
+import time
 from dataclasses import replace
 
 import numpy as np
@@ -147,6 +148,26 @@ def test_f_lim_changed_at_run_time_changes_the_landing_force(node_set, client, t
     np.testing.assert_allclose(dds[:600], unchanged[:600], rtol=0, atol=TOL)
 
 
+def wait_until_caught_up(client, cfg, steady_s: float = 4.0, timeout: float = 60.0) -> int:
+    """With the controller gone the plant re-sends the sample it waits for: wait until the client holds
+    every applied force before it, unchanged for ``steady_s`` (longer than Fast DDS's 3 s heartbeat, after
+    which a reader that was too busy to take samples gets its repairs; a fixed short drain was not enough
+    on a loaded machine). Returns the number of applied samples."""
+    period_ns = round(cfg.timing.period * 1e9)
+    deadline = time.monotonic() + timeout
+    seen, since = None, time.monotonic()
+    while time.monotonic() < deadline:
+        client.spin_for(0.1)
+        latest = client.latest_state_stamp()
+        now = (latest, len(client.applied))
+        complete = latest is not None and set(client.applied) == set(sample_stamps(cfg, round(latest / period_ns)))
+        if now != seen or not complete:
+            seen, since = now, time.monotonic()
+        elif time.monotonic() - since >= steady_s:
+            return len(client.applied)
+    raise AssertionError(f"the client never caught up with the stalled plant: {seen}")
+
+
 def test_lockstep_plant_waits_for_a_killed_controller_and_resumes(node_set, client, tmp_path):
     cfg = suite_config("node.mode=lockstep", "sim.duration=0.5", "node.resend_period=0.2")
     n = round(cfg.sim.duration * cfg.timing.control_rate_hz)
@@ -154,8 +175,7 @@ def test_lockstep_plant_waits_for_a_killed_controller_and_resumes(node_set, clie
     assert client.spin_until(lambda: len(client.applied) >= 100, RUN_TIMEOUT_S, node_set)
     node_set.signal("controller", signal.SIGKILL)
     assert node_set.wait("controller", 10.0) is not None
-    client.spin_for(0.3)  # drain what was in flight
-    stalled_at = len(client.applied)
+    stalled_at = wait_until_caught_up(client, cfg)
     awaited = stamp_ns(to_stamp(stalled_at * cfg.timing.period))
     nan = wrench(awaited * 1e-9, float("nan"))
     for _ in range(3):

@@ -39,9 +39,12 @@ from hopper_sim.system.session import (
     recorder_progress,
 )
 
-STOP_S = 1.5
-"""How long the recorder is stopped: several hundred samples of every topic, more than the 100 a
-writer history held before the fix (lockstep runs at 100-400 samples per wall second here)."""
+STOP_S = 0.8
+"""How long the recorder is stopped: 200-300 samples of every topic, more than the 100 a writer history
+held before the fix (lockstep runs at 250-400 samples per wall second here while the recorder is stopped;
+realtime at 250 Hz). Below the 1 s after which Fast DDS's shared-memory transport declares a silent
+listener's port dead: a longer stall takes its recovery path, which is Fast DDS's, not hopper's (once in
+about fifteen 1.5 s stalls under load the plant's samples stopped reaching the recorder for good)."""
 PLANT_TOPICS = (*c.STATE_TOPICS, c.APPLIED_FORCE)
 """Published by the plant once per period in either mode: complete from the first one received on."""
 WAIT_S = 120.0
@@ -103,8 +106,11 @@ def test_a_recorder_stopped_in_realtime_loses_nothing_once_it_is_matched(node_se
     wait_for(lambda: set(PLANT_TOPICS) <= recorder_matched(rec.lines) and progress() >= 0.3, "recording", rec.lines)
     stop_for(node_set, "recorder")
     resumed = progress()
-    # the samples of the stall come back as repairs, some seconds later; then the run goes on for a while
-    wait_for(lambda: progress() >= resumed + STOP_S + 1.0, "repairs", rec.lines)
+    try:  # the samples of the stall come back as repairs, some seconds later; then the run goes on for a while
+        wait_for(lambda: progress() >= resumed + STOP_S + 1.0, "repairs", rec.lines)
+    except AssertionError as exc:  # say which topics are behind: the recorder logs its gaps when it closes
+        node_set.stop_all(timeout=5.0)
+        raise AssertionError(f"{exc}\n" + "\n".join(line for line in rec.lines if "gaps:" in line)) from None
     for name in ("plant", "controller", "reference"):
         assert node_set.stop(name) == 0, "\n".join(node_set.children[name].lines[-20:])
     assert node_set.stop("recorder", timeout=15.0) == 0, "\n".join(rec.lines[-30:])
