@@ -8,6 +8,10 @@ signal only asks the spin loop to stop, so the node's :meth:`on_stop` (a summary
 command) still runs with a live context and its log lines reach ``/rosout``; only then are the node,
 the executor and the context torn down, in that order. A signal during start-up (before the node
 exists) ends the process the same way, with exit code 0 and no traceback.
+
+Before the node's writers go, :func:`~hopper_msgs.ros.delivery.deliver_pending` waits (bounded) until every
+matched reliable reader has acknowledged what they wrote: a reader that was starved of CPU near the end
+(a recorder on a loaded machine) still gets its repairs, which a deleted writer can no longer send.
 """
 
 from __future__ import annotations
@@ -27,6 +31,7 @@ from rclpy.signals import SignalHandlerOptions
 
 from ..params import ParamError
 from ..robot_interface import RobotInterfaceError
+from .delivery import deliver_pending
 from .pacing import PacedLoop
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_PARAMS = 0, 1, 2
@@ -134,6 +139,7 @@ def run_node(
         signal.signal(signal.SIGTERM, signal.SIG_IGN)
         for node in reversed(nodes):  # the plant of a composed loop is made last and stopped first
             _on_stop(node, code)
+            deliver_pending(node)
         for node in reversed(nodes):
             if executor is not None:
                 executor.remove_node(node)
