@@ -62,6 +62,8 @@ def config_groups() -> dict[str, type[ParamGroup]]:
 
 GROUPS = (*config_groups().values(), NodeParams)
 """The parameter groups the controller declares (all but ``timing`` and ``node`` may change at run time)."""
+RESEND_AFTER_TICKS = 10
+"""Realtime over topics: ticks without a new sample after which the answer to the held one is sent again."""
 RUNTIME = tuple(cls.PREFIX for cls in GROUPS if cls.PREFIX not in ("timing", "node"))
 
 
@@ -103,6 +105,7 @@ class ControllerNode(Node):
         self.states, self.refs = SampleBuffer(5), SampleBuffer(2)
         self.last: ControlOutput | None = None
         self._unpublished: ControlOutput | None = None
+        self._held_ticks = 0
         self.last_ns = -1
         self.latest_state: RobotState | None = None
         self.latest_ref: ToeReference | None = None
@@ -245,7 +248,13 @@ class ControllerNode(Node):
             return
         ns = stamp_ns(to_stamp(st.t))
         if ns <= self.last_ns:
+            self._held_ticks += 1
+            if ns == self.last_ns and self._held_ticks % RESEND_AFTER_TICKS == 0 and not self.in_process:
+                # the plant holds this sample (waiting for its answer to start time): answer again, in case the
+                # answer was lost (realtime readers are best effort); the law is not stepped twice
+                self._publish(self.last)
             return
+        self._held_ticks = 0
         if abs(st.t - ref.t) > self.max_ref_skew:
             self._skew_refusals += 1
             self.get_logger().warning(
