@@ -60,3 +60,19 @@ def test_udp_transport_closes_the_same_loop(tmp_path):
     cfg, _log, truth, _stats, _ = run_through_emulator(tmp_path, values, 0.45)
     low, high = _band(check_landing(truth, cfg), cfg.alpha.f_lim)
     assert low >= -0.15 and high <= 0.15
+
+
+def test_the_paper_law_keeps_hopping_on_estimated_sensors_over_a_lossless_link(tmp_path):
+    """The paper's law bottoms the body on its limiter at every lift-off (hundreds of m/s^2): with the stance
+    velocity blend lagging half a period there, the estimated lift-off velocity was ~15 mm/s off, the estimated
+    toe reached the ground ~15 mm early and the law held the real one in the air (no second hop). A frame lost
+    during that lift-off still does the same (its IMU sample is gone: README, 'paper mode on estimated
+    sensors'), so the link here loses nothing; the sensors keep their default noise."""
+    values = {"scenario.name": "hop", "controller.mode": "paper", "emulator.clock": "sync",
+              "emulator.drop_rate": 0.0, "emulator.corrupt_rate": 0.0}
+    cfg, _log, truth, _stats, _ = run_through_emulator(tmp_path, values, 3.2)
+    limits = (cfg.robot.z_bls, cfg.robot.z_bus, cfg.robot.z_tus)
+    sim_log = simulate(load_config(None, values=values), 3.2)
+    hw, sim = ([a for a in run_metrics(vars(r), "hop", limits).hop_apex_m if a > 0.1] for r in (truth, sim_log))
+    assert len(sim) == 3 and len(hw) == 3, (hw, sim)
+    assert hw == pytest.approx(sim, rel=0.05), (hw, sim)

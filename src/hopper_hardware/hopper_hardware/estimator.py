@@ -14,7 +14,9 @@ device's time stamps (so a lost frame only makes one step longer):
   touchdown), z_t = -d, v_t = -d'; ``rigid``: z_t = v_t = 0. The body is one leg length above it,
   z_b = z_t + l (reset every sample), and its velocity is pulled to the leg kinematics v_t + l'
   (raw encoder difference) with time constant ``velocity_blend_tau``: the IMU carries the fast part
-  (no lag at touchdown), the encoder removes the drift.
+  (no lag at touchdown), the encoder removes the drift. Both kinematic terms are means over the
+  period, so they are compared with the IMU's velocity at the period's middle (v_b - a T/2): no lag of
+  a T/2 while the body brakes hard (a limiter's bottoming: 0.1 m/s at 200 m/s^2).
 * **Flight**: body from the IMU (integrated from the last stance sample: reset at lift-off), toe one
   leg length below it, z_t = z_b - l, v_t = v_b - l'_f with l'_f the leg rate low-passed with
   ``leg_rate_tau``.
@@ -100,7 +102,7 @@ class StateEstimator:
             if not was:
                 self.touchdowns += 1
                 self.indent = 0.0
-            self._stance(dt, force, raw_rate)
+            self._stance(dt, force, raw_rate, a)
         else:
             if was:
                 self.liftoffs += 1
@@ -124,7 +126,7 @@ class StateEstimator:
         self.v_b = self.v_t = p.initial_velocity
         return self.state(force)
 
-    def _stance(self, dt: float, force: float, raw_rate: float) -> None:
+    def _stance(self, dt: float, force: float, raw_rate: float, accel: float) -> None:
         p = self.p
         if p.ground_model == "compliant":
             settle = force / p.ground_k
@@ -135,5 +137,7 @@ class StateEstimator:
         else:
             self.z_t = self.v_t = 0.0
         self.z_b = self.z_t + self.leg
+        # the leg kinematics give the mean body velocity over the step (the toe's from the indentation, the
+        # leg rate from the encoder difference), i.e. at its middle: compare it with the IMU's at the middle
         blend = 1.0 - math.exp(-dt / p.velocity_blend_tau)
-        self.v_b += blend * (self.v_t + raw_rate - self.v_b)
+        self.v_b += blend * (self.v_t + raw_rate - (self.v_b - 0.5 * accel * dt))
