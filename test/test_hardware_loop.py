@@ -6,9 +6,11 @@ behaviour at 1 kHz of device time, not how fast this machine is; bench/hardware.
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 import pytest
-from hardware_helpers import run_through_emulator
+from hardware_helpers import driver, emulator, run_through_emulator
 
 from hopper_sim.analysis.landings import check_landing
 from hopper_sim.analysis.metrics import run_metrics
@@ -76,3 +78,26 @@ def test_the_paper_law_keeps_hopping_on_estimated_sensors_over_a_lossless_link(t
     hw, sim = ([a for a in run_metrics(vars(r), "hop", limits).hop_apex_m if a > 0.1] for r in (truth, sim_log))
     assert len(sim) == 3 and len(hw) == 3, (hw, sim)
     assert hw == pytest.approx(sim, rel=0.05), (hw, sim)
+
+
+def test_a_frame_read_twice_keeps_its_host_stamp(tmp_path):
+    """hardware.stamp host: a read that finds no newer frame returns the same sample with the same stamp, so
+    the controller does not take it for a new one (the plant steps it only on a new stamp). The stamp's
+    caller-clock term was measured per read and moved by microseconds, which made every re-read 'new'."""
+    with emulator(tmp_path, {"emulator.clock": "sync"}) as emu, driver(emu, stamp="host") as robot:
+        robot.record_samples = True  # (seq, device time) of every sample the driver applies
+        robot.activate()
+        for _ in range(5):  # the sync board steps once per command and answers with one sample
+            robot.write(0.0)
+            robot.read(time.time())
+        time.sleep(0.2)  # the last answer is in by now (a 1 s read timeout: a stalled board is an error)
+        first = robot.read(time.time())
+        applied = len(robot.samples)
+        again = [robot.read(time.time()) for _ in range(20)]  # no command: no newer sample comes
+        assert len(robot.samples) == applied  # (else the test would compare different samples)
+        robot.write(0.0)
+        newer = robot.read(time.time())
+        robot.deactivate()
+    assert abs(first.t - time.time()) < 60.0  # on the caller's (system) clock
+    assert all(st == first for st in again), [st.t - first.t for st in again]
+    assert newer.t - first.t == pytest.approx(0.001, abs=1e-4)  # the next device period

@@ -38,6 +38,8 @@ from .transport import LinkError, Transport, open_transport
 _INT32 = 2**31 - 1
 _RESEND = 0.05
 """Seconds between repeats of a handshake frame while waiting for the board's answer."""
+_CLOCK_STEP = 1.0
+"""Seconds: a caller's clock that moved by more than this against the monotonic clock was set (NTP step)."""
 
 
 class HardwareRobot(RobotInterface):
@@ -71,6 +73,8 @@ class HardwareRobot(RobotInterface):
         self._ack = 0
         self._fresh = False
         self._offset = float("inf")
+        self._clock_shift = float("-inf")
+        self._stamped_of: tuple[RobotState, RobotState] | None = None
         self._last_valid = time.monotonic()
         self._seq = 0
         self._pongs: dict[int, float] = {}
@@ -298,9 +302,21 @@ class HardwareRobot(RobotInterface):
                                             cal.specific_force(msg.imu))
 
     def _stamped(self, now: float, call: float) -> RobotState:
+        """The newest state, stamped: device time + the smallest (monotonic receive time - device time) seen
+        + (caller's clock - monotonic clock). The last term is taken as the largest ``now - call`` seen (the
+        read starts after ``now`` was taken, so a smaller one only measures that delay); a change of more
+        than a second (the caller's clock was set) restarts it. A sample is stamped once: read again (no
+        newer one came) it keeps its stamp, so the controller does not take it for a new sample."""
         st = self._state
         if st is None:
             raise RobotInterfaceError(f"{self._name()}: no sample yet")
         if self.p.stamp == "device":
             return st
-        return st._replace(t=st.t + self._offset + (now - call))
+        if self._stamped_of is not None and self._stamped_of[0] is st:
+            return self._stamped_of[1]
+        shift = now - call
+        if shift > self._clock_shift or shift < self._clock_shift - _CLOCK_STEP:
+            self._clock_shift = shift
+        stamped = st._replace(t=st.t + self._offset + self._clock_shift)
+        self._stamped_of = (st, stamped)
+        return stamped
