@@ -107,3 +107,34 @@ def test_commands_of_another_publisher_never_reach_the_motor_of_the_loop(node_se
     np.testing.assert_allclose(got, want, rtol=0, atol=1e-9)
     log = node_log(node_set, "loop")
     assert "/hopper/loop_client are ignored" in log, log
+
+
+def test_the_in_process_scenario_time_starts_at_the_robots_first_sample():
+    """A robot on the system clock starts at a wall time: the scenario (a drop's fall, the hop's phase) is
+    evaluated from its first sample, stamped with the sample's own time; a simulated robot starts at 0, so
+    nothing changes for it (0 again after a restart too)."""
+    from hopper_msgs.types import RobotState
+    from hopper_sim.nodes.control_loop import InProcessController
+
+    calls = []
+
+    class Reference:
+        def reference_at(self, t, since=0.0):
+            calls.append((t, since))
+
+        def get_logger(self):
+            return type("Log", (), {"info": lambda self, text: None})()
+
+    class Controller:
+        def step_in_loop(self, state, ref):
+            return None
+
+    loop = InProcessController(Reference(), Controller())
+    for t in (1.8e9, 1.8e9 + 0.001, 1.8e9 + 0.002):
+        loop.step_in_loop(RobotState(t, 0.5, 0.0, 0.0, 0.0, 0.0))
+    assert calls == [(1.8e9, 1.8e9), (1.8e9 + 0.001, 1.8e9), (1.8e9 + 0.002, 1.8e9)]
+    calls.clear()
+    sim = InProcessController(Reference(), Controller())
+    for t in (0.0, 0.0, 0.001, 0.0):  # before the start gate, running, started again (a new configure)
+        sim.step_in_loop(RobotState(t, 0.5, 0.0, 0.0, 0.0, 0.0))
+    assert [since for _, since in calls] == [0.0, 0.0, 0.0, 0.0]

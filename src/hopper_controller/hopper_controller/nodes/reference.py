@@ -8,7 +8,10 @@
   rate publishes the reference of the system clock's time.
 * in the plant's process (``in_process``; executable ``control_loop``, realtime): no timer and no
   ``/clock``; the plant's loop calls :meth:`ReferenceNode.reference_at` for each sample it reads and
-  hands the reference to the controller with no DDS hop; it is still published for the bag.
+  hands the reference to the controller with no DDS hop; it is still published for the bag. The
+  scenario's time is the robot's time since the loop's first sample (a simulated robot starts at 0; a
+  robot on the system clock, e.g. hopper_hw, starts where the system clock is: its drop or hop then
+  starts at its first sample, not at an arbitrary phase of the wall clock).
 
 ``reference.amplitude`` may change at run time.
 """
@@ -76,9 +79,12 @@ class ReferenceNode(Node):
     def publish_at(self, t: float) -> None:
         self.reference_at(t)
 
-    def reference_at(self, t: float) -> ToeReference:
-        """The reference of ``t`` (Eq. 26-27, or the drop), published on the reference topics."""
-        ref = toe_reference(t, self.scenario, self.reference)
+    def reference_at(self, t: float, since: float = 0.0) -> ToeReference:
+        """The reference of the sample stamped ``t`` (Eq. 26-27, or the drop, at scenario time ``t - since``),
+        stamped ``t`` and published on the reference topics."""
+        ref = toe_reference(t - since, self.scenario, self.reference)
+        if since:
+            ref = ref._replace(t=t)
         pose, twist = reference_messages(ref)
         self._pose_pub.publish(pose)
         self._twist_pub.publish(twist)

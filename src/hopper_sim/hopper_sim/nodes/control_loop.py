@@ -28,14 +28,24 @@ from .plant import PlantNode
 
 
 class InProcessController:
-    """What the plant's loop calls each period: the reference of the sample, then the controller's step."""
+    """What the plant's loop calls each period: the reference of the sample, then the controller's step.
+
+    The scenario's time starts at the loop's first sample (``origin``): 0 for a simulated robot, and for
+    a robot on the system clock the wall time of its first sample, so a hardware drop's reference falls
+    with the robot from the release (the motor's enable) instead of lying on the ground since 1970.
+    """
 
     def __init__(self, reference: ReferenceNode, controller: ControllerNode):
         self.reference = reference
         self.controller = controller
+        self.origin: float | None = None
 
     def step_in_loop(self, state: RobotState) -> ControlOutput | None:
-        return self.controller.step_in_loop(state, self.reference.reference_at(state.t))
+        if self.origin is None or state.t < self.origin:  # first sample, or a simulated robot started again
+            self.origin = state.t
+            if self.origin:
+                self.reference.get_logger().info(f"scenario time 0 at the robot's first sample, t = {state.t:.6f} s")
+        return self.controller.step_in_loop(state, self.reference.reference_at(state.t, self.origin))
 
     def outputs_matched(self) -> bool:
         return self.reference.outputs_matched() and self.controller.outputs_matched()
