@@ -35,6 +35,10 @@ start, so ``ros2 run`` alone runs the loop (then such an error ends the node: ex
   ``node.command_timeout`` (by its stamp) gives 0 N and a throttled warning until commands return.
   With a simulated robot, time does not run before the first valid command has come and the state
   topics have their ``node.min_subscribers`` (no uncontrolled start while nodes discover each other).
+* ``realtime``, the controller in this process and a robot on the system clock (a hardware driver):
+  ``node.autostart`` configures at start and activates (enables the motor: the robot starts) once the
+  state topics and the controller's outputs have their subscribers matched (``node.min_subscribers``,
+  as the simulated robot's start gate), so a recorder started first records the run from its first sample.
 * ``realtime`` with the controller in this process (``node.composition`` ``in_process``, executable
   ``control_loop``): each period reads the robot, publishes the state, calls the controller's step
   (no DDS hop: the way ros2_control's controller manager runs controllers in the hardware loop) and
@@ -75,6 +79,7 @@ from hopper_msgs.ros.runtime import EXIT_FAILED, NodeFinished, finish, run_node
 from hopper_msgs.types import ControlOutput, RobotState
 
 from ..config import RunConfig
+from ..system.protocol import ROBOT_RUNNING
 from .command_gate import QUIET, CommandGate, FloodMeter, Refusal, Throttle
 from .command_sources import CommandSources, gid_of
 from .loop_stats import LoopStats
@@ -97,6 +102,9 @@ START_SETTLE_S = 0.2
 """Realtime, simulated robot: wall seconds the start conditions must hold (the other endpoints of the
 participants just matched get time to match too) before simulated time runs."""
 GRAPH_CHECK_S = 1.0
+ACTIVATION_CHECK_S = 0.05
+"""In-process loop with a robot on the system clock: wall seconds between looks at the matching before the
+autostart's activate."""
 """In-process loop: wall seconds between looks at the graph for other publishers of motor commands."""
 
 
@@ -161,6 +169,7 @@ class PlantNode(LifecycleNode):
             self._running = False  # simulated time runs (the realtime start gate is passed)
             self._ready_since: float | None = None
             self._delay = deque([(0.0, None)] * (self.cfg.timing.command_delay_samples if self._local else 0))
+        self._activation_gate = None  # the timer of the autostart's deferred activate, while it waits
         if node.autostart:
             self._autostart()
 
@@ -168,14 +177,57 @@ class PlantNode(LifecycleNode):
     def _autostart(self) -> None:
         """``node.autostart``: configure and activate now. A failure raises what failed, for run_node's one
         line and exit code (a RobotInterfaceError: 1), after 0 N and close."""
+        deferred = not self.lockstep and self._local is not None and not self._backend.simulated_time
         self._autostarting = True
         try:
-            for trigger in (self.trigger_configure, self.trigger_activate):
+            for trigger in (self.trigger_configure,) if deferred else (self.trigger_configure, self.trigger_activate):
                 if trigger() != SUCCESS:
                     self._stop_robot()
                     raise self._failure or RuntimeError("lifecycle transition refused")
         finally:
             self._autostarting = False
+        if deferred:
+            self._ready_since = None
+            wall = Clock(clock_type=ClockType.STEADY_TIME)
+            self._activation_gate = self.create_timer(ACTIVATION_CHECK_S, self._activate_when_matched, clock=wall)
+            least = max(self.cfg.node.min_subscribers - 1, 0)
+            self.get_logger().info(
+                f"motor off until the state topics have {least} subscriber(s) besides the controller in this"
+                " process (node.min_subscribers), and every one the graph shows, matched: then activate"
+            )
+
+    def _activate_when_matched(self) -> None:
+        """Autostart of the in-process loop with a robot on the system clock: activate once the subscribers are
+        matched (held for ``START_SETTLE_S``). A failure ends the node (exit 1) with one line, as at start."""
+        if self._lifecycle_state() != "inactive":  # a lifecycle client took over (or the robot was closed)
+            self._cancel_activation_gate()
+            return
+        now = time.monotonic()
+        if not self._outputs_matched():
+            self._ready_since = None
+            return
+        if self._ready_since is None:
+            self._ready_since = now
+        if now - self._ready_since < START_SETTLE_S:
+            return
+        self._cancel_activation_gate()
+        self._autostarting = True
+        try:
+            ok = self.trigger_activate() == SUCCESS
+        finally:
+            self._autostarting = False
+        if not ok:
+            self._stop_robot()
+            exc = self._failure
+            what = "robot" if isinstance(exc, RobotInterfaceError) else type(exc).__name__
+            reason = f"{what}: {exc}"
+            self.get_logger().fatal(reason)
+            finish(EXIT_FAILED, reason)
+
+    def _cancel_activation_gate(self) -> None:
+        if self._activation_gate is not None:
+            self.destroy_timer(self._activation_gate)
+            self._activation_gate = None
 
     def _transition(self, name: str, state: LifecycleState, step: Callable[[], None]) -> TransitionCallbackReturn:
         """Run one transition's work: a backend error fails it (FAILURE: back to the state it started
@@ -255,8 +307,9 @@ class PlantNode(LifecycleNode):
         self._refused_pub.publish(UInt64(data=self.gate.refused_total))
         self._start_loop()
         self.get_logger().info(
-            f"{node.mode} at {self.cfg.timing.control_rate_hz:g} Hz, backend '{node.backend}', "
-            f"scenario '{self.cfg.scenario.name}'" + (f", {self._samples} samples" if self.lockstep else "")
+            f"{node.mode} at {self.cfg.timing.control_rate_hz:g} Hz, backend '{node.backend}'"
+            + (f", scenario '{self.cfg.scenario.name}'" if "scenario" in self.values else "")
+            + (f", {self._samples} samples" if self.lockstep else "")
             + (", controller in this process" if self._local else "")
         )
         if not self.lockstep and self._local is None:
@@ -454,7 +507,7 @@ class PlantNode(LifecycleNode):
         level, message = OK, "running"
         if not self.lockstep:
             values |= {"periods": self.stats.periods, "late": self.stats.late, "missed": self.stats.missed,
-                       "watchdog_trips": self._watchdog_trips}
+                       "deadlines_skipped": self.paced.skipped, "watchdog_trips": self._watchdog_trips}
             if (lat := self.stats.latency_ms()) is not None:
                 values |= {"latency_p50_ms": f"{lat[0]:.3f}", "latency_p99_ms": f"{lat[1]:.3f}"}
             if self._stale:
@@ -569,7 +622,9 @@ class PlantNode(LifecycleNode):
                 self._ready_since = now
             if now - self._ready_since < START_SETTLE_S:
                 return False
-            self.get_logger().info(f"first motor command for t = {t:.6f} s: simulated time runs")
+            self.get_logger().info(f"{ROBOT_RUNNING} first motor command for t = {t:.6f} s: simulated time runs")
+        else:
+            self.get_logger().info(f"{ROBOT_RUNNING} on the system clock from t = {t:.6f} s")
         self._running = True
         return True
 
@@ -614,7 +669,8 @@ class PlantNode(LifecycleNode):
         log = self.get_logger()
         log.info(self.gate.summary())
         if not self.lockstep:
-            log.info(f"{self.stats.summary()}, watchdog trips {self._watchdog_trips}")
+            log.info(f"{self.stats.summary()}, watchdog trips {self._watchdog_trips},"
+                     f" deadlines skipped {self.paced.skipped}")
 
     def destroy_node(self) -> None:
         self._stop_robot()  # also when the node is destroyed without a stop (an exception in a caller)
