@@ -74,6 +74,7 @@
       topics_regex: ""              # record only resolved names matching this regex; "": no filter
       flush_period: 0.5             # s between flushes; a SIGKILL loses at most this much (hopper bag repair)
       output: ""                    # bag directory; "": bags/hopper_<UTC timestamp>
+      truth: ""                     # emulator truth npz added at close as truth/* topics (hopper launch --emulate)
     hardware:                       # node.backend hopper_hw: the real robot's board (docs/protocol.md)
       transport: serial             # serial (port, baud) | udp (address, udp_port)
       port: /dev/ttyUSB0            # serial port (hopper emulate prints a pty path to use instead)

@@ -25,6 +25,11 @@ class BagParams(ParamGroup):
         0.5, "Seconds between flushes to disk (what survives a SIGKILL, see hopper bag repair)", min=0.01, max=1.0
     )
     output: str = param("", "Bag directory to create; empty: bags/hopper_<UTC timestamp>")
+    truth: str = param(
+        "", "Ground truth of the device emulator (its emulator.truth npz), added to the bag when it closes as the"
+        " truth/* topics (analysis only: no node publishes or reads them); empty: none."
+        " hopper launch --emulate --record sets it"
+    )
 
     def check(self) -> None:
         try:

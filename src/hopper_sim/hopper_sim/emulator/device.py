@@ -23,7 +23,10 @@ from ..closed_loop import make_plant
 from ..config import RunConfig
 
 TRUTH_FIELDS = ("t", "z_b", "v_b", "z_t", "v_t", "f_contact", "f_applied", "f_peak", "limiter", "status", "seq",
-                "released")
+                "released", "t_dev", "t_sent")
+"""Per sample frame: physics time (0 until released), the states, what the drive held, the frame's sequence
+number, ``t_dev`` (the device time stamp the frame carries, s) and ``t_sent`` (the emulator's monotonic
+clock when it built the frame, s: with the npz's ``clock_offset`` the frame's system-clock time)."""
 
 
 @dataclass
@@ -117,7 +120,7 @@ class Device:
                 self.plant.step(force)
                 self.accel = (self.plant.body.v - v0) / self.plant.period
             self.applied = force
-        return self._sample_frame()
+        return self._sample_frame(now)
 
     def status(self) -> int:
         s = self.faults
@@ -126,13 +129,14 @@ class Device:
         s |= pr.Status.RELEASED if self.released else 0
         return int(s)
 
-    def _sample_frame(self) -> bytes:
+    def _sample_frame(self, now: float) -> bytes:
         st = self.plant.sample()
         status = self.status()
         applied_mn = int(round(self.applied * 1000.0))
         t_phys = self.plant.t if self.released else 0.0
         self.truth.append((t_phys, st.z_b, st.v_b, st.z_t, st.v_t, st.f_contact, self.applied,
-                           self.plant.peak_force, self.plant.limiter_hit, status, self.seq + 1, self.released))
+                           self.plant.peak_force, self.plant.limiter_hit, status, (self.seq + 1) & 0xFFFF,
+                           self.released, self.time_us * 1e-6, now))
         if self.report == pr.REPORT_TRUE_STATE:
             msg = pr.TrueState(st.z_b, st.v_b, st.z_t, st.v_t, st.f_contact, applied_mn, status, self.ack)
         else:

@@ -45,6 +45,8 @@ class Emulator:
         self.stop = False
         self.estop = False
         self.overruns = 0
+        self.clock_offset = time.time() - time.monotonic()
+        """System clock minus monotonic clock (s), as the host's stamps map one onto the other."""
 
     def _emit(self, frame: bytes, now: float) -> None:
         seq = int.from_bytes(frame[5:7], "little")
@@ -106,7 +108,8 @@ class Emulator:
     def save_truth(self, path: str) -> None:
         out = Path(path)
         out.parent.mkdir(parents=True, exist_ok=True)
-        np.savez(out, overruns=np.array(self.overruns), **self.device.truth_arrays())
+        np.savez(out, overruns=np.array(self.overruns), clock_offset=np.array(self.clock_offset),
+                 **self.device.truth_arrays())
 
 
 def open_link(cfg: RunConfig) -> DeviceLink:

@@ -10,6 +10,8 @@
 * The bag is flushed every ``bag.flush_period`` wall seconds; SIGINT/SIGTERM stop the recording,
   drain what DDS has delivered, close the bag and log received vs written counts (also stored in
   ``custom_data`` ``hopper.recorder``). Exit 0, or 1 if a received message was not written.
+* ``bag.truth`` (set by ``hopper launch --emulate --record``): the device emulator's ground truth npz,
+  added at close as the ``truth/*`` topics (:mod:`hopper_sim.bag.truth`; not counted as received).
 """
 
 from __future__ import annotations
@@ -44,6 +46,7 @@ from hopper_msgs.ros.runtime import EXIT_BAD_PARAMS, EXIT_FAILED, EXIT_OK, Start
 from ..bag.gaps import Gaps, GridCoverage
 from ..bag.params import BagParams
 from ..bag.playback import header_stamp_ns
+from ..bag.truth import TRUTH_KEY, TRUTH_QOS, TRUTH_TOPICS, load_truth, summary_json, truth_messages, truth_samples
 from ..bag.writer import PARAMS_KEY, BagWriter
 from ..config import GROUPS as RUN_GROUPS
 from ..config import RunConfig
@@ -202,9 +205,34 @@ class RecorderNode(Node):
             )
         return params
 
+    def add_truth(self) -> None:
+        """``bag.truth``: the emulator's ground truth as the truth/* topics (a missing or unreadable file is
+        warned about: the bag then has no truth)."""
+        path = self.cfg.bag.truth
+        if not path:
+            return
+        log = self.get_logger()
+        try:
+            samples = truth_samples(load_truth(path), self.cfg.hardware.stamp)
+        except (OSError, ValueError, KeyError) as exc:
+            log.warning(f"no ground truth added: {path}: {exc}")
+            return
+        names = {}
+        for rel, (msgtype, _) in TRUTH_TOPICS.items():
+            names[rel] = self.resolve_topic_name(rel)
+            self.writer.add_topic(names[rel], msgtype, TRUTH_QOS)
+        for rel, ns, data in truth_messages(samples):
+            self.writer.write(names[rel], ns, data)
+        self.writer.set_custom_data(TRUTH_KEY, summary_json(samples))
+        log.info(
+            f"ground truth added: {samples.summary['samples']} samples from {path} on "
+            f"{self.resolve_topic_name('truth')}/* (stamp offset {samples.summary['stamp_offset_s']:.6f} s)"
+        )
+
     def close(self) -> int:
         """Close the bag; log and return the exit code (1 if something received was not written)."""
-        counts = self.writer.counts()
+        self.add_truth()
+        counts = {k: v for k, v in self.writer.counts().items() if k in self.received}
         received, written = sum(self.received.values()), sum(counts.values())
         self.writer.set_custom_data(COUNTS_KEY, json.dumps({"received": received, "written": written}))
         self.writer.set_custom_data(PARAMS_KEY, json.dumps(self.run_parameters()))
