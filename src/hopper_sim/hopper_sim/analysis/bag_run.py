@@ -17,12 +17,14 @@ SIMULATED_TIME_LIMIT_S = 1e6
 
 def sample_gaps(run: BagRun, cfg: RunConfig) -> Gaps:
     """The complete samples of the bag on the grid k T: how many, and how many are missing (at the start
-    too, when the run is in simulated time, which starts at 0)."""
+    too, when the run is in simulated time, which starts at 0). On the system clock the grid starts at the
+    first sample (the stamps are device periods shifted by an arbitrary part of a period)."""
     t = run.signals["t"]
     if len(t) == 0:
         return grid_gaps([], True)
-    ks = np.rint(t / cfg.timing.period).astype(np.int64)
-    return grid_gaps(ks.tolist(), from_zero=bool(t[0] < SIMULATED_TIME_LIMIT_S))
+    simulated = bool(t[0] < SIMULATED_TIME_LIMIT_S)
+    ks = np.rint((t if simulated else t - t[0]) / cfg.timing.period).astype(np.int64)
+    return grid_gaps(ks.tolist(), from_zero=simulated)
 
 
 def run_config(params: dict[str, Any]) -> tuple[RunConfig, list[str]]:

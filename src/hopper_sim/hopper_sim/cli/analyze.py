@@ -1,19 +1,27 @@
 """``hopper analyze BAG``: the metrics table of a recorded run (same function as ``hopper sim``),
-the Fig. 9 / Fig. 10 figures, and optionally the offline core's run with the bag's parameters."""
+the Fig. 9 / Fig. 10 figures, and optionally the offline core's run with the bag's parameters.
+
+A bag of ``hopper launch --emulate --record`` also holds the device emulator's ground truth
+(``truth/*``, :mod:`hopper_sim.bag.truth`): then the estimation error of the state the controller used
+(estimated - true: RMS and max per signal) and the metrics of the true motion are printed too
+(:mod:`hopper_sim.analysis.estimation`)."""
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 from pathlib import Path
 
 import numpy as np
 
-from ..analysis.bag_run import run_config, run_log, sample_gaps
+from ..analysis.bag_run import SIMULATED_TIME_LIMIT_S, run_config, run_log, sample_gaps
+from ..analysis.estimation import estimation_errors, format_errors, landing_force_window, pair, true_signals
 from ..analysis.metrics import Metrics, format_table, run_metrics
 from ..bag.errors import BagError
 from ..bag.gaps import Gaps
 from ..bag.reader import BagRun, read_run
+from ..bag.truth import read_truth
 from ..config import RunConfig
 from . import UserError
 from .common import output_path, write_json
@@ -75,12 +83,31 @@ def run(args: argparse.Namespace) -> int:
         output_path(args.metrics_json, "--metrics-json")
     bag, cfg = load(args.bag)
     gaps = check_samples(bag, cfg, args.bag, args.strict)
+    if args.compare_offline and bag.signals["t"][0] >= SIMULATED_TIME_LIMIT_S:
+        raise UserError(f"--compare-offline: {args.bag} is stamped on the system clock (a robot without simulated"
+                        " time): there is no offline run to line it up with")
+    try:
+        truth = read_truth(args.bag)
+    except BagError as exc:
+        raise UserError(str(exc)) from None
+    t0 = float(bag.signals["t"][0])
+    if t0 >= SIMULATED_TIME_LIMIT_S:  # a robot on the system clock: times from its first sample
+        bag = dataclasses.replace(bag, signals={**bag.signals, "t": bag.signals["t"] - t0})
+        if truth is not None:
+            truth = ({**truth[0], "t": truth[0]["t"] - t0}, truth[1])
+        print(f"hopper analyze: stamped on the system clock: times below are seconds from the first sample"
+              f" ({t0:.6f} s)")
     metrics = bag_metrics(bag, cfg)
     n = len(bag.signals["t"])
-    title = f"hopper analyze: {args.bag}: scenario {cfg.scenario.name}, mode {cfg.controller.mode}, {n} samples"
+    what = ", the estimated state the controller used" if truth is not None else ""
+    title = f"hopper analyze: {args.bag}: scenario {cfg.scenario.name}, mode {cfg.controller.mode}, {n} samples{what}"
     print(format_table(metrics, title))
     doc = metrics.to_json(cfg.as_dict())
     doc["samples"] = gaps.as_dict()
+    if cfg.scenario.name == "drop":
+        doc["landing_force_window_N"] = _print_window(bag.signals, cfg)
+    if truth is not None:
+        doc["truth"] = analyze_truth(bag, cfg, *truth)
     if args.compare_offline:
         doc["compare_offline"] = compare_offline(bag, cfg, args.figures)
     if args.metrics_json:
@@ -91,6 +118,54 @@ def run(args: argparse.Namespace) -> int:
         for path in hopper_figures(run_log(bag, cfg), cfg, Path(args.figures)):
             print(f"figure: {path}")
     return 0
+
+
+def _print_window(signals: dict, cfg: RunConfig) -> list[float] | None:
+    """The drop's controlled landing force, min .. max against F_lim (printed; the JSON value)."""
+    window = landing_force_window(signals, cfg.timing.period)
+    if window is None:
+        print("landing force window -")
+        return None
+    f_lim = cfg.alpha.f_lim
+    low, high = ((f - f_lim) / f_lim * 100.0 for f in window)
+    print(f"landing force window {window[0]:.1f} .. {window[1]:.1f} N"
+          f" (F_lim {f_lim:g} N: {low:+.1f} % .. {high:+.1f} %)")
+    return list(window)
+
+
+def analyze_truth(bag: BagRun, cfg: RunConfig, truth: dict, summary: dict) -> dict:
+    """Estimation error and the metrics of the true motion (printed); the JSON ``truth`` entry."""
+    period = cfg.timing.period
+    pairing = pair(bag.signals["t"], truth["t"], period, bag.signals.get("f_applied"), truth["f_applied"])
+    outside = int(len(pairing.inside) - pairing.inside.sum())
+    if not pairing.inside.any():
+        raise UserError("the bag's ground truth does not overlap its samples (stamped on other clocks?)")
+    errors = estimation_errors(bag.signals, truth, pairing)
+    print()
+    print(format_errors(errors, pairing, period))
+    if outside:
+        print(f"({outside} estimated samples outside the truth's time span are left out)")
+    true = true_signals(bag.signals, truth, pairing)
+    r = cfg.robot
+    true_metrics = run_metrics(true, cfg.scenario.name, (r.z_bls, r.z_bus, r.z_tus))
+    print()
+    print(format_table(true_metrics, f"ground truth (device emulator), the same {len(true['t'])} samples"))
+    if "limiter_hit_enabled" in summary:
+        print(f"limiter hit at any instant while the motor was enabled (emulator's physics):"
+              f" {'yes' if summary['limiter_hit_enabled'] else 'no'}; in-period peak force"
+              f" {summary['peak_force_enabled_n']:.1f} N")
+    doc = {
+        "metrics": true_metrics.to_json({}),
+        "estimation_error": {k: {"rms": e.rms, "max_abs": e.max_abs} for k, e in errors.items()},
+        "pairing": {"samples": int(pairing.inside.sum()), "outside": outside, "offset_s": pairing.offset_s,
+                    "largest_deviation_s": pairing.deviation_s, "shift_periods": pairing.shift,
+                    "applied_force_agrees": pairing.applied_agree},
+        "summary": summary,
+    }
+    doc["metrics"].pop("params", None)
+    if cfg.scenario.name == "drop":
+        doc["landing_force_window_N"] = _print_window(true, cfg)
+    return doc
 
 
 def compare_offline(bag: BagRun, cfg: RunConfig, figures: str | None) -> dict:
