@@ -93,8 +93,10 @@ def start_emulator(
     stderr: Any = None,
 ) -> EmulatorProcess:
     """Start ``device_emulator`` with these parameters (dotted names); returns once it listens."""
+    # its own session: a Ctrl-C in the terminal goes to the launcher, which stops the emulator after the
+    # loop (0 N first); it still stops by itself when its parent dies
     proc = subprocess.Popen(emulator_command(values, params_file), stdout=subprocess.PIPE, stderr=stderr,
-                            stdin=subprocess.DEVNULL, text=True)
+                            stdin=subprocess.DEVNULL, text=True, start_new_session=True)
     end = time.monotonic() + timeout
     line = ""
     while not line.endswith("\n"):
