@@ -73,7 +73,7 @@ def test_launch_file_runs_the_node_table_and_shuts_down_when_the_plant_exits(
     arguments = {a.args[0]: a for a in declared if type(a).__name__ == "DeclareLaunchArgument"}
     assert arguments["composition"].kwargs["default_value"] == "in_process"
     opaque = [a for a in declared if type(a).__name__ == "OpaqueFunction"]
-    actions = opaque[0].kwargs["function"]({"composition": composition})
+    actions = opaque[0].kwargs["function"]({"composition": composition, "emulate": "false"})
     nodes = [a for a in actions if type(a).__name__ == "Node"]
     assert [(n.kwargs["package"], n.kwargs["executable"]) for n in nodes] == [
         (s.package, s.executable) for s in expected
@@ -92,6 +92,35 @@ def test_launch_file_runs_the_node_table_and_shuts_down_when_the_plant_exits(
         assert s.executable in executables[s.package]
         assert executable_target(s.package, s.executable) == f"{s.package}.executables:{s.executable}"
     assert (REPO / "src" / "hopper_sim" / "config" / "hopper.yaml").exists()  # what setup.py installs to share/
+
+
+def test_launch_file_emulate_starts_the_emulator_and_points_the_loop_at_it(monkeypatch, tmp_path):
+    """emulate:=true: the emulator runs (a real process) before the loop's node is described, the loop gets its
+    port, hopper_hw and realtime, and the plant's exit stops the emulator (after the motor's 0 N)."""
+    _stub_launch_modules(monkeypatch, tmp_path)
+    spec = importlib.util.spec_from_file_location("hopper_launch_file_emulate", LAUNCH_FILE)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    declared = module.generate_launch_description().args[0]
+    opaque = [a for a in declared if type(a).__name__ == "OpaqueFunction"]
+    config = str(REPO / "config" / "hopper.yaml")
+    try:
+        actions = opaque[0].kwargs["function"]({"composition": "in_process", "emulate": "true", "params_file": config})
+        assert len(module.EMULATORS) == 1 and module.EMULATORS[0].alive()
+        emu = module.EMULATORS[0]
+        (loop,) = [a for a in actions if type(a).__name__ == "Node"]
+        overrides = loop.kwargs["parameters"][1]
+        assert overrides["node.backend"] == "hopper_hw" and overrides["node.mode"] == "realtime"
+        assert overrides["hardware.transport"] == "serial" and overrides["hardware.port"] == emu.where
+        assert overrides["hardware.port"].startswith("/dev/pts/")
+        (handler,) = [a.args[0] for a in actions if type(a).__name__ == "RegisterEventHandler"]
+        shutdown, stop = handler.kwargs["on_exit"]
+        assert type(shutdown).__name__ == "EmitEvent"
+        stop.kwargs["function"](None)  # what the launch runs when the plant's process has exited
+        assert not emu.alive()
+    finally:
+        for emu in module.EMULATORS:
+            emu.stop()
 
 
 def run_hopper(args: list[str], env: dict | None = None, timeout: float = 120.0) -> subprocess.CompletedProcess:
