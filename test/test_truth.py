@@ -17,19 +17,11 @@ from bag_fixtures import write_log_bag
 from hopper_hardware.protocol import Status
 from hopper_sim.analysis.estimation import pair
 from hopper_sim.analysis.metrics import format_table, run_metrics
-from hopper_sim.bag.truth import (
-    TRUTH_KEY,
-    TRUTH_QOS,
-    TRUTH_TOPICS,
-    TruthSamples,
-    read_truth,
-    summary_json,
-    truth_messages,
-    truth_samples,
-)
+from hopper_sim.bag.truth import TRUTH_KEY, TRUTH_QOS, TRUTH_TOPICS, read_truth, truth_messages
 from hopper_sim.cli import main
 from hopper_sim.closed_loop import simulate
 from hopper_sim.config import load_config
+from hopper_sim.emulator.truth import TruthSamples, summary_json, truth_samples
 
 T = 0.001
 WALL = 1.8e9
@@ -80,7 +72,7 @@ def test_truth_round_trips_through_a_bag_written_after_the_run(tmp_path):
     samples = truth_samples(_npz())
     for rel, (msgtype, _) in TRUTH_TOPICS.items():
         writer.add_topic(f"/hopper/{rel}", msgtype, TRUTH_QOS)
-    for rel, ns, data in truth_messages(samples):
+    for rel, ns, data in truth_messages(samples.signals):
         writer.write(f"/hopper/{rel}", ns, data)
     writer.set_custom_data(TRUTH_KEY, summary_json(samples))
     writer.close()
@@ -130,7 +122,7 @@ def test_analyze_prints_the_estimation_error_and_the_metrics_of_both(tmp_path, c
                                      "peak_force_enabled_n": 123.0})
     for rel, (msgtype, _) in TRUTH_TOPICS.items():
         writer.add_topic(f"/hopper/{rel}", msgtype, TRUTH_QOS)
-    for rel, ns, data in truth_messages(samples):
+    for rel, ns, data in truth_messages(samples.signals):
         writer.write(f"/hopper/{rel}", ns, data)
     writer.set_custom_data(TRUTH_KEY, summary_json(samples))
     writer.close()

@@ -24,22 +24,22 @@ stamps the state it estimates from it ``t_dev + min(rx - t_dev) + (system clock 
 rx being the host's monotonic receive time and the minimum taken over the frames it received: device
 time shifted onto the system clock by the smallest offset seen. The emulator records, per frame, the
 monotonic time it built the frame (``t_sent``) and once the system-minus-monotonic offset of this
-machine, so the truth gets the same mapping: ``t_dev + min(t_sent - t_dev) + clock_offset``. The two
-offsets differ by the link's smallest latency (tens of microseconds over a pty), far below the 1 ms
-period: ``hopper analyze`` pairs each estimated sample with the truth sample nearest in stamp and
-reports how far apart they are. With ``hardware.stamp: device`` the truth is stamped ``t_dev``.
+machine, so the truth gets the same mapping: ``t_dev + min(t_sent - t_dev) + clock_offset`` (same
+machine, same clocks: this is what an emulator can do that a real board cannot). The two minima differ
+by how late the host read the frame that set its own: 0.1-0.45 ms in the runs here, nearly constant over a
+run. ``hopper analyze`` removes that offset (the median), pairs each estimated sample with the nearest
+truth sample, checks the pairing on the force the drive reports (:mod:`hopper_sim.analysis.estimation`)
+and reports all three. With ``hardware.stamp: device`` the truth is stamped ``t_dev``.
 """
 
 from __future__ import annotations
 
 import json
 from collections.abc import Iterator, Mapping
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from hopper_hardware.protocol import Status
 from hopper_msgs.contract import FRAME_ID, SENSOR_QOS, QosSpec
 
 from .errors import BagError
@@ -62,60 +62,9 @@ TRUTH_KEY = "hopper.truth"
 SIGNALS = tuple(signal for _, signal in TRUTH_TOPICS.values())
 
 
-@dataclass
-class TruthSamples:
-    """The truth of the released robot, one entry per device period, on the host's stamps."""
-
-    signals: dict[str, np.ndarray]
-    """``t`` (stamp, s) and :data:`SIGNALS`."""
-    summary: dict
-    """What goes into ``custom_data`` :data:`TRUTH_KEY`."""
-
-
-def load_truth(path: str | Path) -> dict[str, np.ndarray]:
-    """The arrays of an ``emulator.truth`` npz."""
-    with np.load(path) as data:
-        return {k: data[k] for k in data.files}
-
-
-def stamp_offset(truth: Mapping[str, np.ndarray]) -> float:
-    """Seconds to add to device time to get the driver's host stamp (module docstring)."""
-    return float(np.min(truth["t_sent"] - truth["t_dev"]) + float(truth["clock_offset"]))
-
-
-def truth_samples(truth: Mapping[str, np.ndarray], stamp: str = "host") -> TruthSamples:
-    """The released robot's truth, first frame of each device period, stamped as ``hardware.stamp`` says."""
-    missing = [k for k in ("t_dev", "t_sent", "clock_offset", "released", "status", "limiter", "f_peak", *SIGNALS)
-               if k not in truth]
-    if missing:
-        raise ValueError(f"not a truth file of this emulator version (no {', '.join(missing)})")
-    released = np.flatnonzero(np.asarray(truth["released"]) > 0)
-    t_dev = np.asarray(truth["t_dev"])[released]
-    _, first = np.unique(t_dev, return_index=True)
-    idx = released[np.sort(first)]
-    offset = stamp_offset(truth) if stamp == "host" else 0.0
-    on = idx[(np.asarray(truth["status"])[idx].astype(np.int64) & int(Status.ENABLED)) > 0]  # the motor enabled
-    signals = {"t": np.asarray(truth["t_dev"])[idx] + offset}
-    signals |= {name: np.asarray(truth[name])[idx].astype(float) for name in SIGNALS}
-    summary = {
-        "source": "device emulator (hopper_sim.emulator), emulator.truth",
-        "samples": int(len(idx)),
-        "stamp": stamp,
-        "stamp_offset_s": offset,
-        "limiter_hit_enabled": bool(np.any(np.asarray(truth["limiter"])[on] > 0)),
-        "peak_force_enabled_n": float(np.max(truth["f_peak"][on])) if len(on) else None,
-        "limiter_hit": bool(np.any(np.asarray(truth["limiter"])[idx] > 0)),
-        "frames_built": int(len(truth["t_dev"])),
-        "frames_dropped": int(np.size(truth.get("dropped", []))),
-        "frames_corrupted": int(np.size(truth.get("corrupted", []))),
-        "watchdog_trips": int(truth.get("watchdog_trips", 0)),
-        "clock_overruns": int(truth.get("overruns", 0)),
-    }
-    return TruthSamples(signals, summary)
-
-
-def truth_messages(samples: TruthSamples) -> Iterator[tuple[str, int, bytes]]:
-    """``(relative topic, stamp ns, CDR bytes)`` of every truth message, in stamp order."""
+def truth_messages(signals: Mapping[str, np.ndarray]) -> Iterator[tuple[str, int, bytes]]:
+    """``(relative topic, stamp ns, CDR bytes)`` of every truth message, in stamp order; ``signals``: ``t`` (the
+    stamps, s) and :data:`SIGNALS` (:func:`hopper_sim.emulator.truth.truth_samples`)."""
     from .writer import TYPESTORE
 
     types = TYPESTORE.types
@@ -135,17 +84,13 @@ def truth_messages(samples: TruthSamples) -> Iterator[tuple[str, int, bytes]]:
             return {"twist": twist_t(linear=vec, angular=zero)}
         return {"wrench": wrench_t(force=vec, torque=zero)}
 
-    s = samples.signals
+    s = signals
     for k, t in enumerate(s["t"]):
         ns = int(round(float(t) * 1e9))
         header = header_t(stamp=time_t(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000), frame_id=FRAME_ID)
         for topic, (msgtype, signal) in TRUTH_TOPICS.items():
             msg = types[msgtype](header=header, **body(msgtype, float(s[signal][k])))
             yield topic, ns, bytes(TYPESTORE.serialize_cdr(msg, msgtype))
-
-
-def summary_json(samples: TruthSamples) -> str:
-    return json.dumps(samples.summary)
 
 
 def read_truth(path: str | Path) -> tuple[dict[str, np.ndarray], dict] | None:

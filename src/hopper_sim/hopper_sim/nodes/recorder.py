@@ -46,10 +46,11 @@ from hopper_msgs.ros.runtime import EXIT_BAD_PARAMS, EXIT_FAILED, EXIT_OK, Start
 from ..bag.gaps import Gaps, GridCoverage
 from ..bag.params import BagParams
 from ..bag.playback import header_stamp_ns
-from ..bag.truth import TRUTH_KEY, TRUTH_QOS, TRUTH_TOPICS, load_truth, summary_json, truth_messages, truth_samples
+from ..bag.truth import TRUTH_KEY, TRUTH_QOS, TRUTH_TOPICS, truth_messages
 from ..bag.writer import PARAMS_KEY, BagWriter
 from ..config import GROUPS as RUN_GROUPS
 from ..config import RunConfig
+from ..emulator.truth import load_truth, summary_json, truth_samples
 from ..system.protocol import RECORDER_CLOSED, RECORDER_MATCHED, RECORDER_PROGRESS
 from .message_types import message_class
 
@@ -221,7 +222,7 @@ class RecorderNode(Node):
         for rel, (msgtype, _) in TRUTH_TOPICS.items():
             names[rel] = self.resolve_topic_name(rel)
             self.writer.add_topic(names[rel], msgtype, TRUTH_QOS)
-        for rel, ns, data in truth_messages(samples):
+        for rel, ns, data in truth_messages(samples.signals):
             self.writer.write(names[rel], ns, data)
         self.writer.set_custom_data(TRUTH_KEY, summary_json(samples))
         log.info(
