@@ -89,7 +89,7 @@ def _plain_bag(tmp_path, cfg, log):
     return tmp_path / "plain"
 
 
-@pytest.mark.parametrize("offset_ms", [0.05, 0.45, 1.3, -1.7])
+@pytest.mark.parametrize("offset_ms", [0.05, 0.45, 1.3, -1.7, 3.3, 12.6])
 def test_pairing_finds_each_samples_device_period(offset_ms):
     """Estimated stamps = truth stamps + an offset (how late the host read the frame that set its mapping) +
     jitter, with samples missing; an offset beyond half a period fools the stamps alone, the applied force

@@ -8,7 +8,7 @@ so each estimated sample is paired with the truth sample nearest in stamp after 
 offset of the pairs; how far the pairs stay from that median is reported. An offset near or beyond half
 a period would pair every sample with a neighbouring period, so the pairing is then checked on a signal
 both sides know exactly: the force the drive reports it held (``plant/applied_force``, from the frame
-the state was estimated from, in mN) against the truth's; of the pairings shifted by -3..3 periods the
+the state was estimated from, in mN) against the truth's; of the pairings shifted by -50..50 periods the
 one where they agree most is taken (no shift on a tie), and the share that agrees is reported.
 """
 
@@ -56,8 +56,9 @@ class SignalError:
     """Largest |estimated - true|."""
 
 
-SHIFTS = range(-3, 4)
-"""Periods by which the stamp pairing may be off, checked with the applied force."""
+SHIFTS = range(-50, 51)
+"""Periods by which the stamp pairing may be off, checked with the applied force (3.3 ms was seen here: the
+host read the frame that set its mapping that late, on a machine at load 9)."""
 APPLIED_TOL_N = 1e-3
 """The frame reports the applied force in mN: a pair agrees if the bag's and the truth's differ by at most this."""
 
@@ -77,15 +78,18 @@ def pair(
     index = _nearest(t_true, t_est - offset)
     shift, agree = 0, None
     if f_est is not None and f_true is not None and inside.any():
-        f_est, f_true = np.asarray(f_est)[inside], np.asarray(f_true)
+        f_est, f_true = np.asarray(f_est), np.asarray(f_true)
         last = len(t_true) - 1
-        scores = {s: float(np.mean(np.abs(f_est - f_true[np.clip(index[inside] + s, 0, last)]) <= APPLIED_TOL_N))
-                  for s in SHIFTS}
-        shift = max(SHIFTS, key=lambda s: (scores[s], -abs(s)))
-        agree = scores[shift]
-        index = np.clip(index + shift, 0, last)
-        if shift:
-            offset = float(np.median((t_est - t_true[index])[inside]))
+
+        def agreeing(index: np.ndarray, keep: np.ndarray) -> float:
+            return float(np.mean(np.abs(f_est[keep] - f_true[np.clip(index[keep], 0, last)]) <= APPLIED_TOL_N))
+
+        shift = max(SHIFTS, key=lambda s: (agreeing(index + s, inside), -abs(s)))
+        if shift:  # the offset is that many periods larger: pair again with it
+            offset = float(np.median((t_est - t_true[np.clip(index + shift, 0, last)])[inside]))
+            index = _nearest(t_true, t_est - offset)
+            inside = (t_est - offset >= t_true[0] - period / 2) & (t_est - offset <= t_true[-1] + period / 2)
+        agree = agreeing(index, inside)
     residual = (t_est - offset - t_true[index])[inside]
     deviation = float(np.max(np.abs(residual))) if residual.size else 0.0
     return Pairing(index, offset, deviation, inside, shift, agree)
