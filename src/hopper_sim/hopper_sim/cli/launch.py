@@ -44,7 +44,10 @@ START_TIMEOUT_S = 60.0
 """Realtime with ``--duration``: wall seconds the robot may take to start (nodes discover each other, the
 plant's start gate) before the launch gives up (exit 1)."""
 RECORDER_STOP_S = 60.0
-"""The recorder's stop (drain, ground truth, close) may take this long before SIGTERM, then SIGKILL."""
+"""The recorder's stop (drain, ground truth, close) may take this long, plus ``TRUTH_S_PER_S`` per second of
+the run, before SIGTERM, then SIGKILL."""
+TRUTH_S_PER_S = 0.5
+"""Writing the ground truth takes ~0.15 s per second of a 1 kHz run here (six messages a period)."""
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -121,6 +124,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"hopper launch: {cfg.node.mode}, scenario {cfg.scenario.name}, controller {cfg.controller.mode}")
         died: Child | None = None
         timed_out = False
+        started = time.monotonic()
         try:
             if args.record:
                 nodes.start("recorder", _command("recorder", params))
@@ -136,7 +140,8 @@ def run(args: argparse.Namespace) -> int:
         if emu is not None:
             codes["emulator"] = emu.stop()
         if args.record:
-            codes["recorder"] = nodes.stop("recorder", timeout=RECORDER_STOP_S)
+            elapsed = time.monotonic() - started
+            codes["recorder"] = nodes.stop("recorder", timeout=RECORDER_STOP_S + TRUTH_S_PER_S * elapsed)
     early = died is not None and not (lockstep and died.name == plant and died.returncode == 0)
     failed = nodes.failed(codes)
     if early:
