@@ -80,6 +80,22 @@ def test_stance_body_velocity_has_no_lag_while_the_body_accelerates():
     assert st.z_b == pytest.approx(leg(t), abs=1e-12)
 
 
+def test_compliant_ground_indentation_follows_a_force_ramp():
+    """d' = (F - K d)/R per step with F the mean of the step's two readings: a ramp of 2 kN/s (a landing's)
+    is followed to 4 um after 50 ms (exact solution of the ODE); with the step's last reading held over the
+    whole step the indentation ran 0.1 mm ahead, and the toe velocity, hence the body's, with it."""
+    p = HardwareParams()
+    k, r, rate, f0 = p.ground_k, p.ground_r, 2000.0, 6.0
+    tau = r / k
+    exact = lambda t: (f0 + rate * (t - tau)) / k + rate * tau / k * math.exp(-t / tau)  # noqa: E731 (d(0) = f0/k)
+    est = StateEstimator(p)
+    est.update(0.0, 0.5, f0, G)
+    for n in range(1, 51):
+        st = est.update(n * T, 0.5, f0 + rate * n * T, G)
+    assert -st.z_t == pytest.approx(exact(50 * T), abs=1e-5)
+    assert st.v_t == pytest.approx(-(exact(50 * T) - exact(49 * T)) / T, abs=1e-4)
+
+
 def test_calibration_inverts_the_emulated_counts():
     cfg = load_config(None, values={"emulator.loadcell_noise": 0.0, "emulator.imu_noise": 0.0})
     dev = Device(cfg)

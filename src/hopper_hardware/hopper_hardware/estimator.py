@@ -10,13 +10,14 @@ device's time stamps (so a lost frame only makes one step longer):
 * **Body, always**: z_b, v_b propagated with the IMU acceleration a = s_imu - g (exact for an IMU
   that averages over the period, as the emulator's does).
 * **Stance**: the toe is on the ground. ``ground_model: compliant``: its indentation d from the load
-  cell through the ground's spring-damper, d' = (F - K d)/R (integrated exactly per step, d = 0 at
-  touchdown), z_t = -d, v_t = -d'; ``rigid``: z_t = v_t = 0. The body is one leg length above it,
-  z_b = z_t + l (reset every sample), and its velocity is pulled to the leg kinematics v_t + l'
-  (raw encoder difference) with time constant ``velocity_blend_tau``: the IMU carries the fast part
-  (no lag at touchdown), the encoder removes the drift. Both kinematic terms are means over the
-  period, so they are compared with the IMU's velocity at the period's middle (v_b - a T/2): no lag of
-  a T/2 while the body brakes hard (a limiter's bottoming: 0.1 m/s at 200 m/s^2).
+  cell through the ground's spring-damper, d' = (F - K d)/R (integrated exactly per step with F the
+  mean of the step's two readings, d = 0 at touchdown), z_t = -d, v_t = -d' (the step's mean);
+  ``rigid``: z_t = v_t = 0. The body is one leg length above it, z_b = z_t + l (reset every sample),
+  and its velocity is pulled to the leg kinematics v_t + l' (raw encoder difference) with time
+  constant ``velocity_blend_tau``: the IMU carries the fast part (no lag at touchdown), the encoder
+  removes the drift. Both kinematic terms are means over the step, so they are compared with the IMU's
+  velocity at the step's middle (v_b - a T/2), not at its end: no lag of a T/2 while the body brakes
+  hard (0.1 m/s at 200 m/s^2, a limiter's bottoming: the paper's hop lifted off ~15 mm/s off with it).
 * **Flight**: body from the IMU (integrated from the last stance sample: reset at lift-off), toe one
   leg length below it, z_t = z_b - l, v_t = v_b - l'_f with l'_f the leg rate low-passed with
   ``leg_rate_tau``.
@@ -77,6 +78,7 @@ class StateEstimator:
         self.z_b = self.v_b = self.z_t = self.v_t = 0.0
         self.leg = self.leg_rate = 0.0
         self.indent = 0.0
+        self.force = 0.0
         self.touchdowns = self.liftoffs = 0
 
     def update(self, t: float, leg: float, force: float, specific_force: float) -> RobotState:
@@ -108,6 +110,7 @@ class StateEstimator:
                 self.liftoffs += 1
             self.z_t = self.z_b - leg
             self.v_t = self.v_b - self.leg_rate
+        self.force = force
         return self.state(force)
 
     def state(self, force: float) -> RobotState:
@@ -118,6 +121,7 @@ class StateEstimator:
         p = self.p
         self.t = t
         self.leg = leg
+        self.force = force
         self.contact = force > p.contact_on
         if self.contact and p.ground_model == "compliant":
             self.indent = max(force, 0.0) / p.ground_k
@@ -129,7 +133,7 @@ class StateEstimator:
     def _stance(self, dt: float, force: float, raw_rate: float, accel: float) -> None:
         p = self.p
         if p.ground_model == "compliant":
-            settle = force / p.ground_k
+            settle = 0.5 * (force + self.force) / p.ground_k
             new = settle + (self.indent - settle) * math.exp(-dt * p.ground_k / p.ground_r)
             self.v_t = -(new - self.indent) / dt
             self.indent = new
