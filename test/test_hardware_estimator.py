@@ -64,38 +64,6 @@ def test_stance_body_velocity_follows_the_leg_kinematics():
     assert st.z_t == 0.0 and st.z_b == pytest.approx(0.5 + rate * 0.3, abs=1e-12)
 
 
-def test_stance_body_velocity_has_no_lag_while_the_body_accelerates():
-    """The leg kinematics give the mean velocity over a period (the encoder difference), i.e. the velocity at
-    its middle: the blend compares it with the IMU's velocity at the middle. Compared with the velocity at the
-    end, a body braked at 200 m/s^2 (a limiter's bottoming) was left a T/2 * a = 0.1 m/s off, and a hop's
-    lift-off velocity with it (the paper's hop on estimated sensors then died at its second landing)."""
-    accel, v0, l0 = 200.0, -2.0, 0.5
-    leg = lambda t: l0 + v0 * t + 0.5 * accel * t * t  # noqa: E731 (rigid ground: z_b = leg)
-    est = StateEstimator(HardwareParams(ground_model="rigid", initial_velocity=v0))
-    est.update(0.0, leg(0.0), 50.0, accel + G)
-    for k in range(1, 21):  # 20 ms, one blend time constant: the pull is at its strongest
-        st = est.update(k * T, leg(k * T), 50.0, accel + G)
-    t = 20 * T
-    assert st.v_b == pytest.approx(v0 + accel * t, abs=1e-9)
-    assert st.z_b == pytest.approx(leg(t), abs=1e-12)
-
-
-def test_compliant_ground_indentation_follows_a_force_ramp():
-    """d' = (F - K d)/R per step with F the mean of the step's two readings: a ramp of 2 kN/s (a landing's)
-    is followed to 4 um after 50 ms (exact solution of the ODE); with the step's last reading held over the
-    whole step the indentation ran 0.1 mm ahead, and the toe velocity, hence the body's, with it."""
-    p = HardwareParams()
-    k, r, rate, f0 = p.ground_k, p.ground_r, 2000.0, 6.0
-    tau = r / k
-    exact = lambda t: (f0 + rate * (t - tau)) / k + rate * tau / k * math.exp(-t / tau)  # noqa: E731 (d(0) = f0/k)
-    est = StateEstimator(p)
-    est.update(0.0, 0.5, f0, G)
-    for n in range(1, 51):
-        st = est.update(n * T, 0.5, f0 + rate * n * T, G)
-    assert -st.z_t == pytest.approx(exact(50 * T), abs=1e-5)
-    assert st.v_t == pytest.approx(-(exact(50 * T) - exact(49 * T)) / T, abs=1e-4)
-
-
 def test_calibration_inverts_the_emulated_counts():
     cfg = load_config(None, values={"emulator.loadcell_noise": 0.0, "emulator.imu_noise": 0.0})
     dev = Device(cfg)

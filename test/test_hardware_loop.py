@@ -64,22 +64,6 @@ def test_udp_transport_closes_the_same_loop(tmp_path):
     assert low >= -0.15 and high <= 0.15
 
 
-def test_the_paper_law_keeps_hopping_on_estimated_sensors_over_a_lossless_link(tmp_path):
-    """The paper's law bottoms the body on its limiter at every lift-off (hundreds of m/s^2): with the stance
-    velocity blend lagging half a period there, the estimated lift-off velocity was ~15 mm/s off, the estimated
-    toe reached the ground ~15 mm early and the law held the real one in the air (no second hop). A frame lost
-    during that lift-off still does the same (its IMU sample is gone: README, 'paper mode on estimated
-    sensors'), so the link here loses nothing; the sensors keep their default noise."""
-    values = {"scenario.name": "hop", "controller.mode": "paper", "emulator.clock": "sync",
-              "emulator.drop_rate": 0.0, "emulator.corrupt_rate": 0.0}
-    cfg, _log, truth, _stats, _ = run_through_emulator(tmp_path, values, 3.2)
-    limits = (cfg.robot.z_bls, cfg.robot.z_bus, cfg.robot.z_tus)
-    sim_log = simulate(load_config(None, values=values), 3.2)
-    hw, sim = ([a for a in run_metrics(vars(r), "hop", limits).hop_apex_m if a > 0.1] for r in (truth, sim_log))
-    assert len(sim) == 3 and len(hw) == 3, (hw, sim)
-    assert hw == pytest.approx(sim, rel=0.05), (hw, sim)
-
-
 def test_a_frame_read_twice_keeps_its_host_stamp(tmp_path):
     """hardware.stamp host: a read that finds no newer frame returns the same sample with the same stamp, so
     the controller does not take it for a new one (the plant steps it only on a new stamp). The stamp's

@@ -10,14 +10,11 @@ device's time stamps (so a lost frame only makes one step longer):
 * **Body, always**: z_b, v_b propagated with the IMU acceleration a = s_imu - g (exact for an IMU
   that averages over the period, as the emulator's does).
 * **Stance**: the toe is on the ground. ``ground_model: compliant``: its indentation d from the load
-  cell through the ground's spring-damper, d' = (F - K d)/R (integrated exactly per step with F the
-  mean of the step's two readings, d = 0 at touchdown), z_t = -d, v_t = -d' (the step's mean);
-  ``rigid``: z_t = v_t = 0. The body is one leg length above it, z_b = z_t + l (reset every sample),
-  and its velocity is pulled to the leg kinematics v_t + l' (raw encoder difference) with time
-  constant ``velocity_blend_tau``: the IMU carries the fast part (no lag at touchdown), the encoder
-  removes the drift. Both kinematic terms are means over the step, so they are compared with the IMU's
-  velocity at the step's middle (v_b - a T/2), not at its end: no lag of a T/2 while the body brakes
-  hard (0.1 m/s at 200 m/s^2, a limiter's bottoming: the paper's hop lifted off ~15 mm/s off with it).
+  cell through the ground's spring-damper, d' = (F - K d)/R (integrated exactly per step, d = 0 at
+  touchdown), z_t = -d, v_t = -d'; ``rigid``: z_t = v_t = 0. The body is one leg length above it,
+  z_b = z_t + l (reset every sample), and its velocity is pulled to the leg kinematics v_t + l'
+  (raw encoder difference) with time constant ``velocity_blend_tau``: the IMU carries the fast part
+  (no lag at touchdown), the encoder removes the drift.
 * **Flight**: body from the IMU (integrated from the last stance sample: reset at lift-off), toe one
   leg length below it, z_t = z_b - l, v_t = v_b - l'_f with l'_f the leg rate low-passed with
   ``leg_rate_tau``.
@@ -78,7 +75,6 @@ class StateEstimator:
         self.z_b = self.v_b = self.z_t = self.v_t = 0.0
         self.leg = self.leg_rate = 0.0
         self.indent = 0.0
-        self.force = 0.0
         self.touchdowns = self.liftoffs = 0
 
     def update(self, t: float, leg: float, force: float, specific_force: float) -> RobotState:
@@ -104,13 +100,12 @@ class StateEstimator:
             if not was:
                 self.touchdowns += 1
                 self.indent = 0.0
-            self._stance(dt, force, raw_rate, a)
+            self._stance(dt, force, raw_rate)
         else:
             if was:
                 self.liftoffs += 1
             self.z_t = self.z_b - leg
             self.v_t = self.v_b - self.leg_rate
-        self.force = force
         return self.state(force)
 
     def state(self, force: float) -> RobotState:
@@ -121,7 +116,6 @@ class StateEstimator:
         p = self.p
         self.t = t
         self.leg = leg
-        self.force = force
         self.contact = force > p.contact_on
         if self.contact and p.ground_model == "compliant":
             self.indent = max(force, 0.0) / p.ground_k
@@ -130,10 +124,10 @@ class StateEstimator:
         self.v_b = self.v_t = p.initial_velocity
         return self.state(force)
 
-    def _stance(self, dt: float, force: float, raw_rate: float, accel: float) -> None:
+    def _stance(self, dt: float, force: float, raw_rate: float) -> None:
         p = self.p
         if p.ground_model == "compliant":
-            settle = 0.5 * (force + self.force) / p.ground_k
+            settle = force / p.ground_k
             new = settle + (self.indent - settle) * math.exp(-dt * p.ground_k / p.ground_r)
             self.v_t = -(new - self.indent) / dt
             self.indent = new
@@ -141,7 +135,5 @@ class StateEstimator:
         else:
             self.z_t = self.v_t = 0.0
         self.z_b = self.z_t + self.leg
-        # the leg kinematics give the mean body velocity over the step (the toe's from the indentation, the
-        # leg rate from the encoder difference), i.e. at its middle: compare it with the IMU's at the middle
         blend = 1.0 - math.exp(-dt / p.velocity_blend_tau)
-        self.v_b += blend * (self.v_t + raw_rate - (self.v_b - 0.5 * accel * dt))
+        self.v_b += blend * (self.v_t + raw_rate - self.v_b)
