@@ -57,8 +57,8 @@ class SignalError:
 
 
 SHIFTS = range(-50, 51)
-"""Periods by which the stamp pairing may be off, checked with the applied force (3.3 ms was seen here: the
-host read the frame that set its mapping that late, on a machine at load 9)."""
+"""Periods by which the stamp pairing may be off, checked with the applied force (up to 24 ms was seen here:
+the host read the frame that set its mapping that late, on a machine at load 10)."""
 APPLIED_TOL_N = 1e-3
 """The frame reports the applied force in mN: a pair agrees if the bag's and the truth's differ by at most this."""
 
