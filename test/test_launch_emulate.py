@@ -32,6 +32,9 @@ SAFE = ["--set", "hardware.read_timeout=1.0", "--set", "hardware.device_watchdog
 """A loaded machine may not schedule the emulator or the loop for tens of ms: the link-loss and watchdog
 timeouts are not what this test checks (test_hardware_faults does)."""
 RUN_TIMEOUT_S = 240.0
+MIN_SAMPLES = 250
+"""Device periods the run must have: the landing (0.13 s) and the body's stop (0.21 s) inside. 3 wall seconds
+give 1000-3000 here (the sync clock runs at the loop's pace: 30-90 % of 1 kHz on this loaded machine)."""
 BAND = 0.15
 """The issue's target through driver + emulator with the default noise: F_lim +- 15 %."""
 
@@ -44,7 +47,7 @@ def recorded(tmp_path_factory, ros_domain):
     bag = tmp_path_factory.mktemp("emulate") / "bag"
     with NodeSet(env=ros_env(ros_domain), out=None, cwd=str(REPO)) as nodes:
         nodes.start("launch", [HOPPER, "launch", "--backend", "hopper_hw", "--emulate", "--record", str(bag),
-                               "--duration", "1.5", *DROP, *SAFE])
+                               "--duration", "3", *DROP, *SAFE])
         rc = nodes.wait("launch", RUN_TIMEOUT_S)
         out = "\n".join(nodes.children["launch"].lines)
     assert rc == 0, out[-5000:]
@@ -64,7 +67,7 @@ def test_the_launch_runs_the_loop_through_the_driver_and_records_the_truth(recor
     truth, summary = read_truth(bag)
     assert run.signals["t"][0] > 1e9  # stamped on the system clock (no /clock)
     assert run.params["node.backend"] == "hopper_hw" and run.params["controller.mode"] == "force_limit"
-    assert summary["samples"] > 300 and not summary["limiter_hit_enabled"]
+    assert summary["samples"] > MIN_SAMPLES and not summary["limiter_hit_enabled"]
     # the recorder had the run from its first sample: the robot is still at the drop height, at rest
     cfg = load_config(None, ["scenario.name=drop"])
     h = cfg.scenario.drop_height
@@ -83,7 +86,7 @@ def test_analyze_shows_the_estimation_error_and_the_metrics_of_both(recorded, tm
     f_lim, h = cfg.alpha.f_lim, cfg.scenario.drop_height
     truth = doc["truth"]
     pairing = truth["pairing"]
-    assert pairing["samples"] > 300 and pairing["applied_force_agrees"] > 0.95  # each sample's own device period
+    assert pairing["samples"] > MIN_SAMPLES and pairing["applied_force_agrees"] > 0.95  # its own device period
     assert pairing["largest_deviation_s"] < 0.25 * cfg.timing.period
     # the controlled landing force, true and as the controller saw it: F_lim +- 15 %, no limiter
     for name, window in (("true", truth["landing_force_window_N"]), ("estimated", doc["landing_force_window_N"])):
