@@ -102,10 +102,10 @@ START_SETTLE_S = 0.2
 """Realtime, simulated robot: wall seconds the start conditions must hold (the other endpoints of the
 participants just matched get time to match too) before simulated time runs."""
 GRAPH_CHECK_S = 1.0
+"""In-process loop: wall seconds between looks at the graph for other publishers of motor commands."""
 ACTIVATION_CHECK_S = 0.05
 """In-process loop with a robot on the system clock: wall seconds between looks at the matching before the
 autostart's activate."""
-"""In-process loop: wall seconds between looks at the graph for other publishers of motor commands."""
 
 
 class LocalController(Protocol):
