@@ -6,9 +6,11 @@ behaviour at 1 kHz of device time, not how fast this machine is; bench/hardware.
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 import pytest
-from hardware_helpers import run_through_emulator
+from hardware_helpers import driver, emulator, run_through_emulator
 
 from hopper_sim.analysis.landings import check_landing
 from hopper_sim.analysis.metrics import run_metrics
@@ -60,3 +62,26 @@ def test_udp_transport_closes_the_same_loop(tmp_path):
     cfg, _log, truth, _stats, _ = run_through_emulator(tmp_path, values, 0.45)
     low, high = _band(check_landing(truth, cfg), cfg.alpha.f_lim)
     assert low >= -0.15 and high <= 0.15
+
+
+def test_a_frame_read_twice_keeps_its_host_stamp(tmp_path):
+    """hardware.stamp host: a read that finds no newer frame returns the same sample with the same stamp, so
+    the controller does not take it for a new one (the plant steps it only on a new stamp). The stamp's
+    caller-clock term was measured per read and moved by microseconds, which made every re-read 'new'."""
+    with emulator(tmp_path, {"emulator.clock": "sync"}) as emu, driver(emu, stamp="host") as robot:
+        robot.record_samples = True  # (seq, device time) of every sample the driver applies
+        robot.activate()
+        for _ in range(5):  # the sync board steps once per command and answers with one sample
+            robot.write(0.0)
+            robot.read(time.time())
+        time.sleep(0.2)  # the last answer is in by now (a 1 s read timeout: a stalled board is an error)
+        first = robot.read(time.time())
+        applied = len(robot.samples)
+        again = [robot.read(time.time()) for _ in range(20)]  # no command: no newer sample comes
+        assert len(robot.samples) == applied  # (else the test would compare different samples)
+        robot.write(0.0)
+        newer = robot.read(time.time())
+        robot.deactivate()
+    assert abs(first.t - time.time()) < 60.0  # on the caller's (system) clock
+    assert all(st == first for st in again), [st.t - first.t for st in again]
+    assert newer.t - first.t == pytest.approx(0.001, abs=1e-4)  # the next device period
