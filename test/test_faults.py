@@ -32,12 +32,21 @@ IMPOSTOR_N = 4321.0
 """A force no controller of these runs commands (the motor limit is 5000 N)."""
 
 
-def _publish_for(client: ContractClient, seconds: float, stamp_s, force: float, period: float = 0.004) -> None:
+def _publish_for(client: ContractClient, seconds: float, stamp_s, force: float, period: float = 0.004,
+                 until=None, watcher: ContractClient | None = None, most_s: float = 30.0) -> None:
+    """Publish at 1/period for ``seconds``, and on (at most ``most_s``) until ``until()`` holds, spinning
+    ``watcher`` too: on a loaded machine the plant's newest-only (BEST_EFFORT) command reader gets only part
+    of what is sent in a fixed time."""
     client.command_publisher()
-    end = time.monotonic() + seconds
-    while time.monotonic() < end:
+    start = time.monotonic()
+    while True:
         client.publish_command(wrench(stamp_s(), force))
         client.spin_for(period)
+        if watcher is not None:
+            watcher.executor.spin_once(timeout_sec=0.0)
+        elapsed = time.monotonic() - start
+        if elapsed >= most_s or (elapsed >= seconds and (until is None or until())):
+            return
 
 
 def test_an_impostor_never_drives_the_motor_in_realtime(node_set, ros_context, tmp_path):
@@ -50,8 +59,10 @@ def test_an_impostor_never_drives_the_motor_in_realtime(node_set, ros_context, t
         start_observed(node_set, watcher, cfg, tmp_path)
         assert watcher.spin_until(lambda: len(watcher.applied) > 100, WAIT_S, node_set)
         latest = lambda: max(impostor.state[c.TOE_FORCE] or [0]) * 1e-9  # noqa: E731
-        _publish_for(impostor, 1.5, latest, IMPOSTOR_N)
-        _publish_for(impostor, 0.5, lambda: latest() + 3.0, IMPOSTOR_N)  # and ahead of the plant's time
+        _publish_for(impostor, 1.5, latest, IMPOSTOR_N, until=lambda: watcher.refused >= 80, watcher=watcher)
+        # and ahead of the plant's time
+        _publish_for(impostor, 0.5, lambda: latest() + 3.0, IMPOSTOR_N, until=lambda: watcher.refused >= 100,
+                     watcher=watcher)
         watcher.spin_until_quiet(watcher.applied)
         assert watcher.refused >= 100, node_log(node_set, "plant")
         assert IMPOSTOR_N not in watcher.applied.values()
@@ -73,7 +84,9 @@ def test_a_future_stamped_command_from_the_controller_node_never_pins_the_motor(
         start_node(node_set, cfg, _params(cfg, tmp_path), "plant")
         assert fake.spin_until(lambda: len(fake.state[c.TOE_FORCE]) > 20, WAIT_S, node_set)
         latest = lambda: max(fake.state[c.TOE_FORCE]) * 1e-9  # noqa: E731
-        _publish_for(fake, 0.5, latest, 7.0)  # valid commands: applied
+        # valid commands: applied (on a loaded machine this client's newest sample can be older than the
+        # command timeout for a while, and then its commands are refused as stale: go on until one is applied)
+        _publish_for(fake, 0.5, latest, 7.0, until=lambda: 7.0 in fake.applied.values())
         assert 7.0 in fake.applied.values(), node_log(node_set, "plant")
         switched = max(fake.state[c.TOE_FORCE])
         _publish_for(fake, 1.0, lambda: latest() + 2.0, IMPOSTOR_N)

@@ -16,6 +16,7 @@ from rcl_interfaces.msg import ParameterType, ParameterValue
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
 from ros_helpers import (  # noqa: F401 (fixtures)
+    ContractClient,
     client_fixture,
     node_log,
     node_set_fixture,
@@ -116,7 +117,20 @@ def get_param(node, target: str, name: str):
     return value.double_value
 
 
-def test_f_lim_changed_at_run_time_changes_the_landing_force(node_set, client, tmp_path):
+@pytest.fixture
+def force_client(ros_context):
+    """Only the force sensor and the applied force: this client keeps up with the run on a loaded machine,
+    so the sample it has seen is the run's (the full client lags by hundreds of samples there, and the
+    parameter change below then lands after the flight window it is meant for)."""
+    cl = ContractClient(ros_context, "force_client", topics=(c.TOE_FORCE, c.APPLIED_FORCE))
+    try:
+        yield cl
+    finally:
+        cl.close()
+
+
+def test_f_lim_changed_at_run_time_changes_the_landing_force(node_set, force_client, tmp_path):
+    client = force_client
     cfg = suite_config("node.mode=lockstep", "controller.mode=force_limit", "sim.duration=1.3")
     n = round(cfg.sim.duration * cfg.timing.control_rate_hz)
     target = "/hopper/impedance_controller"
