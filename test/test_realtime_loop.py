@@ -119,8 +119,9 @@ def test_the_in_process_scenario_time_starts_at_the_robots_first_sample():
     calls = []
 
     class Reference:
-        def reference_at(self, t, since=0.0):
+        def reference_at(self, t, since=0.0, publish=True):
             calls.append((t, since))
+            assert not publish  # published after the motor got the command (InProcessController.publish)
 
         def get_logger(self):
             return type("Log", (), {"info": lambda self, text: None})()

@@ -330,7 +330,7 @@ def test_a_third_host_never_drives_the_motor_in_realtime(lab: Lab, tmp_path):
     applied, _ = topic_values(bag, "plant/applied_force")
     assert IMPOSTOR_N not in applied.values()
     assert sum(1 for f in applied.values() if f != 0.0) > 100  # the controller kept control
-    counts = re.findall(r"motor commands refused: \d+ \(foreign (\d+)", log(nodes, "plant"))  # the last: at exit
+    counts = re.findall(r"motor commands refused: \d+ \([^)]*foreign (\d+)", log(nodes, "plant"))  # the last: at exit
     assert counts and int(counts[-1]) >= 10, log(nodes, "plant")[-2000:] + log(nodes, "intruder")
     assert max(uint_values(bag, "plant/refused_commands")) >= int(counts[-1])
 
