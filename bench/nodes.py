@@ -114,7 +114,9 @@ def realtime_run(design: str, rate_hz: float, sim_s: float, tmp: Path, *sets: st
         time.sleep(sim_s)  # wall seconds; simulated time keeps up only if the loop does
         nodes.stop(plant_name, timeout=15.0)
         wall = time.monotonic() - t0
-        nodes.stop_all()
+        for name in [n for n in nodes.children if n not in (plant_name, "recorder")]:
+            nodes.stop(name, timeout=15.0)
+        nodes.stop("recorder", timeout=60.0)  # it drains, waits for repairs and closes the bag
         lines = list(plant.lines)
     run = RealtimeRun(design, wall)
     if not started:
