@@ -207,3 +207,16 @@ def test_flood_meter_threshold_rate_and_windows_exactly():
     live = FloodMeter(rate_hz=100.0, on_flood=floods.append)
     live.count()  # the wall clock when no time is given
     assert live.n == 1 and live.start is not None
+
+
+def test_a_stamp_of_another_clock_is_off_the_grid_and_allocates_nothing():
+    """A reference stamped with the system clock (1.8e18 ns) in a run on simulated time: counted off the grid,
+    not a bitmap of 4.5e11 samples (the recorder died of MemoryError on a two-host run)."""
+    ms = 1_000_000
+    cov = GridCoverage(ms, from_zero=True)
+    for k in range(5):
+        cov.add(k * ms)
+    cov.add(1_797_359_386_000 * ms)
+    assert cov.off_grid == 1 and cov.received == 5 and len(cov.seen) < 100
+    cov.add(5 * ms)
+    assert cov.received == 6

@@ -3,9 +3,9 @@
 * ``lockstep``: publishes the reference of t_k for every /clock t_k (the plant publishes /clock
   before the state of sample k), stamped t_k, so the controller finds state k and reference k.
 * ``realtime``: the reference of t_k for every ``/clock`` t_k too when the plant publishes one (a
-  simulated robot: one callback per sample, no timer phase between sample and reference); without a
-  ``/clock`` for ``CLOCK_SILENT_PERIODS`` periods (a hardware robot) a wall-clock timer at the control
-  rate publishes the reference of the system clock's time.
+  simulated robot: one callback per sample, no timer phase between sample and reference); when no
+  ``/clock`` has come ``CLOCK_SILENT_PERIODS`` periods after the start (a hardware robot) a wall-clock
+  timer at the control rate publishes the reference of the system clock's time.
 * in the plant's process (``in_process``; executable ``control_loop``, realtime): no timer and no
   ``/clock``; the plant's loop calls :meth:`ReferenceNode.reference_at` for each sample it reads and
   hands the reference to the controller with no DDS hop; it is still published for the bag. The
@@ -60,6 +60,7 @@ class ReferenceNode(Node):
         mode = values["node"].mode
         self._last_clock = float("-inf")
         self._clock_at = -math.inf
+        self._started_at = time.monotonic()
         self._silent = CLOCK_SILENT_PERIODS * values["timing"].period
         self.in_process = in_process and mode == "realtime"
         if mode == "lockstep":
@@ -112,8 +113,9 @@ class ReferenceNode(Node):
         self.publish_at(t)
 
     def _tick(self) -> None:
-        """Realtime without a plant /clock (a hardware robot): the reference of the system clock's time."""
-        if time.monotonic() - self._clock_at > self._silent:
+        """Realtime without a plant /clock (a hardware robot): the reference of the system clock's time. Once a
+        /clock has come the robot is simulated: its silence is a delay or a stop, never a switch of clocks."""
+        if self._clock_at == -math.inf and time.monotonic() - self._started_at > self._silent:
             self.publish_at(self.get_clock().now().nanoseconds * 1e-9)
 
 

@@ -67,6 +67,11 @@ def grid_gaps(ks: Iterable[int], from_zero: bool, off_grid: int = 0, end_k: int 
     return Gaps(len(distinct), first, last, start, (last - first + 1) - len(distinct), off_grid, end)
 
 
+MAX_JUMP_SAMPLES = 10_000_000
+"""A stamp more samples than this ahead of the newest (hours at 1 kHz) is off the grid: a stamp of another
+clock (the system clock's 1.8e18 ns in a run on simulated time) must not grow the bitmap to its index."""
+
+
 @dataclass
 class GridCoverage:
     """Grid samples received on one topic (a bitmap: one byte per sample, grown as needed).
@@ -94,7 +99,7 @@ class GridCoverage:
         if self.origin is None:
             self.origin = 0 if self.from_zero else k
         k -= self.origin
-        if k < 0:
+        if k < 0 or k > (self.newest or 0) + MAX_JUMP_SAMPLES:  # before the grid, or another clock's stamp
             self.off_grid += 1
             return
         if k >= len(self.seen):
