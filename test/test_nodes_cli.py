@@ -208,3 +208,18 @@ def test_node_set_stops_its_children_when_the_body_raises():
         wait_ready(nodes, "sleeper")
         raise RuntimeError("test failure")
     assert nodes.children["sleeper"].returncode == -signal.SIGINT  # stopped (by its PID) on the way out
+
+
+def test_run_ids_stay_strings_through_the_params_file(tmp_path):
+    """Hex ids such as 66242e18 or 12345678 would be read back as numbers by YAML and ROS."""
+    import yaml
+
+    from hopper_sim.config import RunConfig
+    from hopper_sim.system.node_table import new_run_id, write_params_file
+
+    for _ in range(200):
+        rid = new_run_id()
+        path = write_params_file(RunConfig().with_values({"node.run_id": rid}), tmp_path / "p.yaml")
+        loaded = yaml.safe_load(path.read_text())["/**"]["ros__parameters"]["node"]["run_id"]
+        assert loaded == rid and isinstance(loaded, str)
+        assert not rid.replace("-", "").isdigit()

@@ -49,8 +49,9 @@ def control_loop(composition: str) -> tuple[NodeSpec, ...]:
 
 
 def new_run_id() -> str:
-    """A fresh ``node.run_id``: every node of one launch carries it, a node of another run is refused."""
-    return uuid.uuid4().hex[:8]
+    """A fresh ``node.run_id``: every node of one launch carries it, a node of another run is refused. Never
+    numeric-looking (a bare hex id like ``66242e18`` reached the nodes as the float 6.6242e+22)."""
+    return f"run-{uuid.uuid4().hex[:8]}"
 
 
 def write_params_file(cfg: RunConfig, path: Path) -> Path:
