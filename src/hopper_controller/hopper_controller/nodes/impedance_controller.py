@@ -43,7 +43,7 @@ from hopper_msgs.ros.conversions import (
 )
 from hopper_msgs.ros.diagnostics import OK, WARN, Status, publish_diagnostics
 from hopper_msgs.ros.params import declare_and_read, watch_groups
-from hopper_msgs.ros.peers import HOW_TO_SEPARATE, join_run
+from hopper_msgs.ros.peers import HOW_TO_SEPARATE, join_run, readers_matched
 from hopper_msgs.ros.runtime import EXIT_FAILED, NodeFinished, run_node
 from hopper_msgs.types import ControlOutput, RobotState, ToeReference
 
@@ -236,10 +236,7 @@ class ControllerNode(Node):
 
     def outputs_matched(self) -> bool:
         """Every subscriber the graph shows on the command and alpha topics is matched to this node."""
-        return all(
-            pub.get_subscription_count() >= len(self.get_subscriptions_info_by_topic(pub.topic_name))
-            for pub in (self._cmd_pub, self._alpha_pub)
-        )
+        return readers_matched(self, (self._cmd_pub, self._alpha_pub))
 
     def _tick(self) -> None:
         """Realtime: step once per new state sample, with the newest reference."""

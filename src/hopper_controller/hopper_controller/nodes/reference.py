@@ -33,7 +33,7 @@ from hopper_msgs.ros import qos
 from hopper_msgs.ros.clock import follow_plant_clock
 from hopper_msgs.ros.conversions import from_stamp, reference_messages
 from hopper_msgs.ros.params import declare_and_read, watch_groups
-from hopper_msgs.ros.peers import HOW_TO_SEPARATE, join_run
+from hopper_msgs.ros.peers import HOW_TO_SEPARATE, join_run, readers_matched
 from hopper_msgs.ros.runtime import EXIT_FAILED, NodeFinished, run_node
 from hopper_msgs.types import ToeReference
 
@@ -97,10 +97,7 @@ class ReferenceNode(Node):
 
     def outputs_matched(self) -> bool:
         """Every subscriber the graph shows on the reference topics is matched to this node."""
-        return all(
-            pub.get_subscription_count() >= len(self.get_subscriptions_info_by_topic(pub.topic_name))
-            for pub in (self._pose_pub, self._twist_pub)
-        )
+        return readers_matched(self, (self._pose_pub, self._twist_pub))
 
     def _on_clock(self, msg: ClockMsg) -> None:
         t = from_stamp(msg.clock)

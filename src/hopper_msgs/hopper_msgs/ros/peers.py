@@ -114,3 +114,11 @@ def join_run(node: Node, role_topic: str, groups: Mapping[str, ParamGroup]) -> C
 
     node._hopper_run_guard = RunGuard(node, role_topic, run_id, instance, c.PARAMETER_TOPICS, conflict)  # type: ignore[attr-defined]
     return publish
+
+
+def readers_matched(node: Node, publishers, least: int = 0) -> bool:
+    """Each of ``publishers`` has matched every subscriber the graph shows on its topic, and at least ``least``."""
+    return all(
+        pub.get_subscription_count() >= max(least, len(node.get_subscriptions_info_by_topic(pub.topic_name)))
+        for pub in publishers
+    )

@@ -74,7 +74,7 @@ from hopper_msgs.ros.conversions import from_stamp, stamp_ns, state_messages, to
 from hopper_msgs.ros.diagnostics import OK, WARN, Status, publish_diagnostics
 from hopper_msgs.ros.pacing import PacedLoop
 from hopper_msgs.ros.params import declare_and_read
-from hopper_msgs.ros.peers import HOW_TO_SEPARATE, join_run
+from hopper_msgs.ros.peers import HOW_TO_SEPARATE, join_run, readers_matched
 from hopper_msgs.ros.runtime import EXIT_FAILED, NodeFinished, finish, run_node
 from hopper_msgs.types import ControlOutput, RobotState
 
@@ -652,9 +652,8 @@ class PlantNode(LifecycleNode):
         graph shows on it, at least ``node.min_subscribers`` (of which the controller, when it is in this
         process), and so have the in-process controller's outputs: a recorder started first gets sample 0."""
         least = self.cfg.node.min_subscribers - (1 if self._local is not None else 0)
-        for pub in self._state_pubs:
-            if pub.get_subscription_count() < max(least, len(self.get_subscriptions_info_by_topic(pub.topic_name))):
-                return False
+        if not readers_matched(self, self._state_pubs, least):
+            return False
         return self._local is None or self._local.outputs_matched()
 
     def _check_command_publishers(self) -> None:
