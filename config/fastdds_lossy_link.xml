@@ -9,6 +9,8 @@
   20 ms and immediate ACKNACK/repair answers bring a lost sample back within a few tens of ms
   (measured across network namespaces with 10 % frame loss: no re-send, no sample lost or duplicated).
   Only the timing of the reliability protocol changes; the QoS of the topic contract stays as it is.
+  The hopper nodes use the same timings by default (src/hopper_msgs/hopper_msgs/ros/fastdds_profile.xml)
+  unless FASTDDS_DEFAULT_PROFILES_FILE is set; set this file to give them to other processes too.
 -->
 <dds xmlns="http://www.eprosima.com">
   <profiles>

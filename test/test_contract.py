@@ -179,3 +179,21 @@ def test_per_sample_writers_ride_out_a_starved_reader_and_never_block():
         assert spec.depth >= 5 * 1000, f"{name}: {spec.depth} samples are less than 5 s at 1 kHz"
     assert c.LATEST_QOS.reliability == "best_effort" and c.LATEST_QOS.history == "keep_last"
     assert profile(c.LATEST_QOS).reliability == ReliabilityPolicy.BEST_EFFORT
+
+
+def test_nodes_start_with_prompt_repair_timings_unless_a_profile_is_named():
+    """A starved reader's repairs come at the writer's next heartbeat: 20 ms in the nodes' profile, not Fast
+    DDS's 3 s (hopper_msgs.ros.delivery); a profile of the user's own, or another RMW, is left alone."""
+    import xml.etree.ElementTree as ET
+
+    from hopper_msgs.ros.delivery import PROFILE, PROFILE_ENV, use_prompt_repairs
+
+    env: dict[str, str] = {}
+    assert use_prompt_repairs(env) and env == {PROFILE_ENV: str(PROFILE)}
+    own = {PROFILE_ENV: "/home/me/my_profile.xml"}
+    assert not use_prompt_repairs(own) and own == {PROFILE_ENV: "/home/me/my_profile.xml"}
+    other = {"RMW_IMPLEMENTATION": "rmw_cyclonedds_cpp"}
+    assert not use_prompt_repairs(other) and PROFILE_ENV not in other
+    ns = {"dds": "http://www.eprosima.com"}
+    period = ET.parse(PROFILE).getroot().find(".//dds:data_writer/dds:times/dds:heartbeat_period", ns)
+    assert (int(period.find("dds:sec", ns).text), int(period.find("dds:nanosec", ns).text)) == (0, 20_000_000)

@@ -119,10 +119,11 @@ def get_param(node, target: str, name: str):
 
 @pytest.fixture
 def force_client(ros_context):
-    """Only the force sensor and the applied force: this client keeps up with the run on a loaded machine,
+    """Only the force sensor (a state topic: the lockstep plant starts once it is matched): this client keeps
+    up with the run on a loaded machine,
     so the sample it has seen is the run's (the full client lags by hundreds of samples there, and the
     parameter change below then lands after the flight window it is meant for)."""
-    cl = ContractClient(ros_context, "force_client", topics=(c.TOE_FORCE, c.APPLIED_FORCE))
+    cl = ContractClient(ros_context, "force_client", topics=(c.TOE_FORCE,))
     try:
         yield cl
     finally:
@@ -145,7 +146,9 @@ def test_f_lim_changed_at_run_time_changes_the_landing_force(node_set, force_cli
     ok, reason = set_param(client, target, "controller.mode", "paper")  # not a run-time parameter
     assert not ok and reason
     assert get_param(client, target, "alpha.f_lim") == 120.0  # the refused value left the old one
-    run_to_end(client, node_set, n)
+    forces = client.state[c.TOE_FORCE]
+    done = client.spin_until(lambda: len(forces) >= n, RUN_TIMEOUT_S, node_set)
+    assert done, f"{len(forces)}/{n} samples; plant:\n{node_log(node_set, 'plant')}"
     assert flight_end < 0.9e9, "the change landed too late for this test's flight window"
 
     stamps = [stamp_ns(to_stamp(k * cfg.timing.period)) for k in range(n)]

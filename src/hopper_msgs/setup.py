@@ -12,6 +12,7 @@ setup(
     name=PACKAGE,
     version="0.1.0",
     packages=find_packages(exclude=["test"]),
+    package_data={"hopper_msgs.ros": ["fastdds_profile.xml"]},  # Fast DDS timings (hopper_msgs.ros.delivery)
     data_files=[
         ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
         (f"share/{PACKAGE}", ["package.xml"]),

@@ -12,8 +12,9 @@ QoS (the reasons are part of the contract):
   when the history is full *whether or not every reader has acknowledged it*. A reader whose process
   is starved of CPU for a moment (a loaded machine; SIGSTOP in ``test/test_recorder_starved.py``)
   takes and acknowledges nothing meanwhile, the transport drops what does not fit, and the samples
-  must be repaired from the writer's history afterwards, which Fast DDS does 1-3 s after the reader
-  resumes (its default heartbeat is every 3 s). With the former depth 100 a recorder stopped for
+  must be repaired from the writer's history afterwards, at the writer's next heartbeat (every 20 ms
+  with the timings the nodes use, ``hopper_msgs.ros.delivery``; 3 s by Fast DDS's default, and the
+  reader's later samples wait for the repair in order). With the former depth 100 a recorder stopped for
   1.5 s lost 446 of 2000 samples per topic in lockstep (the plant paces on the controller, not on
   the recorder) and 251 at 250 Hz in realtime; under load the suite lost samples to the recorder and
   to its test client that way. 10000 covers a stall of several seconds at 1 kHz and far more in

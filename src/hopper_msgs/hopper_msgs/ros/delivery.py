@@ -1,25 +1,46 @@
-"""Nothing left behind when a node's writers go: :func:`deliver_pending` (called by ``hopper_msgs.ros.runtime``).
+"""Reliable delivery to a reader that was starved of CPU for a moment (both called by ``hopper_msgs.ros.runtime``).
 
-A RELIABLE writer repairs what a reader missed from its history, when the reader asks (in answer to the
-writer's heartbeat). A reader that was starved of CPU for a moment (a recorder on a loaded machine; the
-transport dropped what it could not take meanwhile) gets its repairs some time after it resumes: measured
-here with Fast DDS 3.2 (a subscriber SIGSTOPped 1.5 s at 250 Hz), 1-3 s, in order, so its later samples
-wait meanwhile. A writer deleted before that (the end of a lockstep run, Ctrl-C) can repair nothing, and
-the reader's held-back samples are lost with it. So before the writers go, the node waits, bounded, until
-every matched reliable reader has acknowledged everything.
+A RELIABLE writer repairs what a reader missed from its history (the contract's deep histories keep it),
+when the reader asks, in answer to the writer's heartbeat. A reader that was starved (a recorder or a test
+client on a loaded machine; the transport dropped what it could not take meanwhile) holds every later sample
+back until then, as a RELIABLE reader delivers in order.
+
+* :func:`use_prompt_repairs`: before ``rclpy.init``, Fast DDS's timings of ``fastdds_profile.xml`` (a
+  heartbeat every 20 ms instead of 3 s) unless the user named a profile: measured here with a subscriber
+  stopped 0.8 s at 250 Hz, it caught up 0.2-0.3 s after it resumed, against 0.3-3.1 s with the defaults.
+* :func:`deliver_pending`: a writer deleted before its readers got their repairs (the end of a lockstep
+  run, Ctrl-C) can repair nothing, so before the writers go the node waits, bounded, until every matched
+  reliable reader has acknowledged everything.
 """
 
 from __future__ import annotations
 
+import os
 import time
+from collections.abc import MutableMapping
+from pathlib import Path
 
 from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.qos import ReliabilityPolicy
 
+PROFILE = Path(__file__).with_name("fastdds_profile.xml")
+PROFILE_ENV = "FASTDDS_DEFAULT_PROFILES_FILE"
+
+
+def use_prompt_repairs(env: MutableMapping[str, str] = os.environ) -> bool:
+    """Point Fast DDS at :data:`PROFILE` unless a profile is named already or another RMW is chosen; True if
+    it did. Call before ``rclpy.init`` (Fast DDS reads the variable when the first participant is made)."""
+    rmw = env.get("RMW_IMPLEMENTATION", "") or "rmw_fastrtps_cpp"
+    if env.get(PROFILE_ENV) or not rmw.startswith("rmw_fastrtps") or not PROFILE.is_file():
+        return False
+    env[PROFILE_ENV] = str(PROFILE)
+    return True
+
+
 DELIVER_TIMEOUT_S = 3.5
-"""Longest wait, at the end, for the readers' acknowledgments: more than Fast DDS's 3 s heartbeat period
-(the latest a reader learns what it misses), less than the 5 s ``hopper launch`` and ``ros2 launch`` give a
+"""Longest wait, at the end, for the readers' acknowledgments: more than Fast DDS's default 3 s heartbeat
+period (with a profile of the user's own), less than the 5 s ``hopper launch`` and ``ros2 launch`` give a
 node to stop. A dead or stopped subscriber that is still matched never acknowledges: then the full wait."""
 DELIVER_POLL_S = 0.05
 

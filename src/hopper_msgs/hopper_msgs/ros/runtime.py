@@ -29,7 +29,7 @@ from rclpy.signals import SignalHandlerOptions
 
 from ..params import ParamError
 from ..robot_interface import RobotInterfaceError
-from .delivery import deliver_pending
+from .delivery import deliver_pending, use_prompt_repairs
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_PARAMS = 0, 1, 2
 SPIN_TIMEOUT_S = 0.1
@@ -66,7 +66,9 @@ class StartError(Exception):
 
 
 def init_rclpy(name: str, args: Sequence[str], **kwargs) -> None:
-    """``rclpy.init`` with its errors as one :class:`StartError` line instead of a traceback."""
+    """``rclpy.init`` with its errors as one :class:`StartError` line instead of a traceback, with Fast DDS's
+    prompt-repair timings unless a profile is named (:func:`~hopper_msgs.ros.delivery.use_prompt_repairs`)."""
+    use_prompt_repairs()
     try:
         rclpy.init(args=list(args), **kwargs)
     except Exception as exc:  # rclpy raises RCLError (pybind11) with a multi-line text
