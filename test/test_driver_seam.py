@@ -76,13 +76,19 @@ def commander(ros_context):
         cl.close()
 
 
-def _command(cl: ContractClient, force: float, seconds: float) -> None:
+def _command(cl: ContractClient, force: float, seconds: float, until=None, most_s: float = 30.0) -> None:
+    """Command ``force`` for ``seconds`` (and on, at most ``most_s``, until ``until()``): on a loaded machine
+    this client's newest sample can be older than the command timeout for a while, and its commands are
+    then refused as stale."""
     cl.command_publisher()
-    end = time.monotonic() + seconds
-    while time.monotonic() < end:
+    start = time.monotonic()
+    while True:
         if cl.state[c.TOE_FORCE]:
             cl.publish_command(wrench(max(cl.state[c.TOE_FORCE]) * 1e-9, force))
         cl.spin_for(0.004)
+        elapsed = time.monotonic() - start
+        if elapsed >= most_s or (elapsed >= seconds and (until is None or until())):
+            return
 
 
 @pytest.mark.parametrize("stop", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
@@ -90,9 +96,9 @@ def test_commands_are_clamped_nan_refused_and_the_stop_leaves_zero_newtons(node_
     record = _fake_plant(node_set, tmp_path, "safety.max_motor_force=120.0")
     assert commander.spin_until(lambda: len(commander.state[c.TOE_FORCE]) > 20, WAIT_S, node_set)
     assert _calls(record)[:2] == ["configure", "activate"]
-    _command(commander, 1e6, 0.6)  # far beyond the limit
+    _command(commander, 1e6, 0.6, until=lambda: 120.0 in _writes(record))  # far beyond the limit
     _command(commander, math.nan, 0.3)
-    _command(commander, 33.0, 0.4)
+    _command(commander, 33.0, 0.4, until=lambda: 33.0 in _writes(record))
     assert _wait_for(lambda: 33.0 in _writes(record)), _calls(record)[-5:]
     writes = _writes(record)
     assert 120.0 in writes and max(writes) == 120.0  # clamped by the plant, for any backend
