@@ -16,7 +16,6 @@ from rcl_interfaces.msg import ParameterType, ParameterValue
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
 from ros_helpers import (  # noqa: F401 (fixtures)
-    ContractClient,
     client_fixture,
     node_log,
     node_set_fixture,
@@ -117,21 +116,7 @@ def get_param(node, target: str, name: str):
     return value.double_value
 
 
-@pytest.fixture
-def force_client(ros_context):
-    """Only the force sensor (a state topic: the lockstep plant starts once it is matched): this client keeps
-    up with the run on a loaded machine,
-    so the sample it has seen is the run's (the full client lags by hundreds of samples there, and the
-    parameter change below then lands after the flight window it is meant for)."""
-    cl = ContractClient(ros_context, "force_client", topics=(c.TOE_FORCE,))
-    try:
-        yield cl
-    finally:
-        cl.close()
-
-
-def test_f_lim_changed_at_run_time_changes_the_landing_force(node_set, force_client, tmp_path):
-    client = force_client
+def test_f_lim_changed_at_run_time_changes_the_landing_force(node_set, client, tmp_path):
     cfg = suite_config("node.mode=lockstep", "controller.mode=force_limit", "sim.duration=1.3")
     n = round(cfg.sim.duration * cfg.timing.control_rate_hz)
     target = "/hopper/impedance_controller"
@@ -146,9 +131,7 @@ def test_f_lim_changed_at_run_time_changes_the_landing_force(node_set, force_cli
     ok, reason = set_param(client, target, "controller.mode", "paper")  # not a run-time parameter
     assert not ok and reason
     assert get_param(client, target, "alpha.f_lim") == 120.0  # the refused value left the old one
-    forces = client.state[c.TOE_FORCE]
-    done = client.spin_until(lambda: len(forces) >= n, RUN_TIMEOUT_S, node_set)
-    assert done, f"{len(forces)}/{n} samples; plant:\n{node_log(node_set, 'plant')}"
+    run_to_end(client, node_set, n)
     assert flight_end < 0.9e9, "the change landed too late for this test's flight window"
 
     stamps = [stamp_ns(to_stamp(k * cfg.timing.period)) for k in range(n)]
