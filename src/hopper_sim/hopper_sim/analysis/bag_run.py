@@ -18,13 +18,16 @@ SIMULATED_TIME_LIMIT_S = 1e6
 def sample_gaps(run: BagRun, cfg: RunConfig) -> Gaps:
     """The complete samples of the bag on the grid k T: how many, and how many are missing (at the start
     too, when the run is in simulated time, which starts at 0). On the system clock the grid starts at the
-    first sample (the stamps are device periods shifted by an arbitrary part of a period)."""
+    first sample (the stamps are device periods shifted by an arbitrary part of a period). A lockstep run
+    whose bag says so has ``sim.duration`` of samples: the ones missing at its end count too."""
     t = run.signals["t"]
     if len(t) == 0:
         return grid_gaps([], True)
     simulated = bool(t[0] < SIMULATED_TIME_LIMIT_S)
     ks = np.rint((t if simulated else t - t[0]) / cfg.timing.period).astype(np.int64)
-    return grid_gaps(ks.tolist(), from_zero=simulated)
+    lockstep = simulated and run.params.get("node.mode") == "lockstep" and "sim.duration" in run.params
+    end_k = round(cfg.sim.duration * cfg.timing.control_rate_hz) - 1 if lockstep else None
+    return grid_gaps(ks.tolist(), from_zero=simulated, end_k=end_k)
 
 
 def run_config(params: dict[str, Any]) -> tuple[RunConfig, list[str]]:

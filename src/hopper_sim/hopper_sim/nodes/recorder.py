@@ -66,6 +66,8 @@ MIN_DEPTH = 1000
 """Subscription queue depth: one second of a 1 kHz topic."""
 DRAIN_QUIET_S = 0.3
 """On stop: keep taking messages until none arrived for this long (wall seconds)."""
+DRAIN_QUIET_LOCKSTEP_S = 1.5
+"""The same in a lockstep run of known length, which ends the drain as soon as the run is complete."""
 DRAIN_MAX_S = 3.0
 COUNTS_KEY = "hopper.recorder"
 GAPS_KEY = "hopper.gaps"
@@ -98,8 +100,9 @@ def default_output() -> Path:
 
 
 class RecorderNode(Node):
-    def __init__(self) -> None:
-        super().__init__("recorder", namespace=c.NAMESPACE)
+    def __init__(self, **node_kwargs) -> None:
+        """``node_kwargs``: passed to :class:`rclpy.node.Node` (a context and parameter overrides in tests)."""
+        super().__init__("recorder", namespace=c.NAMESPACE, **node_kwargs)
         self.cfg = RunConfig(**declare_and_read(self, GROUPS))
         follow_plant_clock(self, always=self.cfg.node.mode == "lockstep")  # receive stamps in the plant's time
         p: BagParams = self.cfg.bag
@@ -154,7 +157,7 @@ class RecorderNode(Node):
         topics = GRID_TOPICS if self.cfg.node.mode == "lockstep" else c.STATE_TOPICS
         return tuple(t for t in topics if t in self.subs)
 
-    def _lockstep_last_k(self) -> int | None:
+    def lockstep_last_k(self) -> int | None:
         """The last sample of a lockstep run, from the parameters the plant published (None if unknown)."""
         plant = self.node_params.get(c.PLANT_PARAMETERS)
         if self.cfg.node.mode != "lockstep" or not plant:
@@ -237,18 +240,45 @@ class RecorderNode(Node):
 
     def gaps(self) -> dict[str, Gaps]:
         """Per stamped topic. Once the run is over (no publisher left on the checked topics,
-        :meth:`_checked_topics`), a checked topic that stopped before the others also counts the samples
-        after its last one as ``missing_end`` (they were still waiting for repairs when their writer went);
-        a recorder stopped while the run goes on just ends the bag there."""
+        :meth:`_checked_topics`, or, in lockstep, one of them got the run's last sample: the graph can lag
+        a departed writer), a checked topic that stopped before the others also counts the samples after its
+        last one as ``missing_end`` (they were still waiting for repairs when their writer went); a recorder
+        stopped while the run goes on just ends the bag there."""
         checked = self._checked_topics()
-        over = all(self.subs[t].get_publisher_count() == 0 for t in checked)
         ends = [k for t in checked if (cov := self.coverage.get(t)) and (k := cov.last_k()) is not None]
+        last = self.lockstep_last_k()
+        over = all(self.subs[t].get_publisher_count() == 0 for t in checked) or (
+            last is not None and bool(ends) and max(ends) >= last
+        )
         end_k = max(ends) if ends and over else None
-        if over and (last := self._lockstep_last_k()) is not None:
+        if over and last is not None:
             end_k = last
         return {
             topic: cov.gaps(end_k if topic in checked else None) for topic, cov in sorted(self.coverage.items())
         }
+
+    def alpha_mismatch(self) -> str | None:
+        """Lockstep: why the unstamped ``controller/alpha`` cannot be matched to the motor commands by order
+        (the controller publishes one alpha with every command, re-sent answers included), if it cannot."""
+        if self.cfg.node.mode != "lockstep" or c.ALPHA not in self.subs or c.MOTOR_COMMAND not in self.subs:
+            return None
+        alphas = self.received[self.resolve_topic_name(c.ALPHA)]
+        commands = self.received[self.resolve_topic_name(c.MOTOR_COMMAND)]
+        if alphas == commands:
+            return None
+        return f"{alphas} alpha messages for {commands} motor commands (alpha is matched to the commands by order)"
+
+    def lockstep_complete(self) -> bool:
+        """Lockstep, run length known: every checked topic got the run's last sample and alpha is complete
+        (the recorder's drain at stop waits for this, bounded, rather than for a quiet moment)."""
+        last = self.lockstep_last_k()
+        if last is None:
+            return False
+        for t in self._checked_topics():
+            cov = self.coverage.get(t)
+            if cov is None or cov.last_k() is None or cov.last_k() < last:
+                return False
+        return self.alpha_mismatch() is None
 
     def run_parameters(self) -> dict:
         """The run's parameters: the recorder's own, overridden by what the plant, controller and
@@ -309,6 +339,9 @@ class RecorderNode(Node):
         lockstep_loss = self.cfg.node.mode == "lockstep" and any(
             gaps[t].missing_inside or gaps[t].missing_end for t in self._checked_topics() if t in gaps
         )
+        if alpha := self.alpha_mismatch():
+            log.warning(f"gaps: {c.ALPHA}: {alpha}")
+            lockstep_loss = True
         if lockstep_loss:
             log.error("lockstep samples lost inside the run or at its end (see the gaps above): the bag is incomplete")
             code = EXIT_FAILED
@@ -323,9 +356,18 @@ class RecorderNode(Node):
 
 
 def _drain(executor: Executor, node: RecorderNode) -> None:
-    """Take what DDS has already delivered (the publishers may have sent their last samples)."""
+    """Take what DDS has already delivered (the publishers may have sent their last samples): until nothing
+    came for ``DRAIN_QUIET_S``; in a lockstep run of known length, until every checked topic and alpha are
+    complete or nothing came for ``DRAIN_QUIET_LOCKSTEP_S`` (a loaded recorder can be quiet for 0.3 s with
+    the last samples still in its readers); at most ``DRAIN_MAX_S``."""
     start = time.monotonic()
-    while time.monotonic() - node.last_message < DRAIN_QUIET_S and time.monotonic() - start < DRAIN_MAX_S:
+    lockstep = node.lockstep_last_k() is not None
+    quiet = DRAIN_QUIET_LOCKSTEP_S if lockstep else DRAIN_QUIET_S
+
+    def pending() -> bool:
+        return time.monotonic() - node.last_message < quiet and not (lockstep and node.lockstep_complete())
+
+    while pending() and time.monotonic() - start < DRAIN_MAX_S:
         executor.spin_once(timeout_sec=0.05)
     executor.spin_once(timeout_sec=0.0)
 
