@@ -37,9 +37,10 @@ def test_a_publisher_whose_node_the_graph_learns_late_is_named_once_it_is_known(
     gid = b"\x01" * 16
     graph.endpoints = [endpoint(gid, UNKNOWN_NODE, "_NODE_NAMESPACE_UNKNOWN_")]
     assert not sources.is_controller(gid)  # unknown: refused meanwhile
+    assert not sources.is_known(gid)  # and not taken for another node (a lockstep plant would end the run)
     assert sources.describe(gid) == "an unknown publisher"
     graph.endpoints = [endpoint(gid, "impedance_controller")]
-    assert sources.is_controller(gid)
+    assert sources.is_controller(gid) and sources.is_known(gid)
     assert sources.describe(gid) == "/hopper/impedance_controller"
 
 
@@ -47,6 +48,6 @@ def test_another_node_is_not_the_controller():
     graph = FakeGraph()
     sources = CommandSources(graph, "motor/force_command", "impedance_controller")  # type: ignore[arg-type]
     graph.endpoints = [endpoint(b"\x02" * 16, "intruder")]
-    assert not sources.is_controller(b"\x02" * 16)
+    assert not sources.is_controller(b"\x02" * 16) and sources.is_known(b"\x02" * 16)
     assert sources.describe(b"\x02" * 16) == "/hopper/intruder"
     assert sources.is_controller(None)  # no GID from the middleware: the gate's other checks still apply

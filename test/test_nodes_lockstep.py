@@ -16,6 +16,7 @@ from rcl_interfaces.msg import ParameterType, ParameterValue
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
 from ros_helpers import (  # noqa: F401 (fixtures)
+    ContractClient,
     client_fixture,
     node_log,
     node_set_fixture,
@@ -120,19 +121,32 @@ def test_f_lim_changed_at_run_time_changes_the_landing_force(node_set, client, t
     cfg = suite_config("node.mode=lockstep", "controller.mode=force_limit", "sim.duration=1.3")
     n = round(cfg.sim.duration * cfg.timing.control_rate_hz)
     target = "/hopper/impedance_controller"
-    start_observed(node_set, client, cfg, tmp_path)
-    # Change F_lim in the flight phase after the first landing (0.6 s < t < 0.9 s).
-    assert client.spin_until(lambda: (client.latest_state_stamp() or 0) >= 0.6e9, RUN_TIMEOUT_S, node_set)
-    ok, reason = set_param(client, target, "alpha.f_lim", 120.0)
-    assert ok, reason
-    flight_end = client.latest_state_stamp()
-    ok, reason = set_param(client, target, "alpha.f_lim", -5.0)
-    assert not ok and "alpha.f_lim" in reason
-    ok, reason = set_param(client, target, "controller.mode", "paper")  # not a run-time parameter
-    assert not ok and reason
-    assert get_param(client, target, "alpha.f_lim") == 120.0  # the refused value left the old one
+    # Change F_lim in the flight phase after the first landing (0.6 s < t < 0.9 s). The plant is held
+    # (SIGSTOP) meanwhile: a lockstep run waits for it, so the calls land in the window however slow the
+    # loaded machine makes them (they took longer than the window's 0.3 s of robot time under load). The
+    # moment comes from a client of /clock alone: the full client lags the plant by hundreds of samples under
+    # load (it saw 0.6 s with the plant at 0.96 s); its readers keep what arrives meanwhile.
+    trigger = ContractClient(client.node.context, "flight_trigger", topics=(c.CLOCK,))
+    try:
+        start_observed(node_set, client, cfg, tmp_path)
+        at_flight = lambda: bool(trigger.clock) and trigger.clock[-1] >= 0.6e9  # noqa: E731
+        assert trigger.spin_until(at_flight, RUN_TIMEOUT_S, node_set)
+        node_set.signal("plant", signal.SIGSTOP)
+    finally:
+        trigger.close()
+    try:
+        flight_end = wait_until_steady(client)
+        ok, reason = set_param(client, target, "alpha.f_lim", 120.0)
+        assert ok, reason
+        ok, reason = set_param(client, target, "alpha.f_lim", -5.0)
+        assert not ok and "alpha.f_lim" in reason
+        ok, reason = set_param(client, target, "controller.mode", "paper")  # not a run-time parameter
+        assert not ok and reason
+        assert get_param(client, target, "alpha.f_lim") == 120.0  # the refused value left the old one
+    finally:
+        node_set.signal("plant", signal.SIGCONT)
+    assert flight_end < 0.9e9, "the plant was held too late for this test's flight window"
     run_to_end(client, node_set, n)
-    assert flight_end < 0.9e9, "the change landed too late for this test's flight window"
 
     stamps = [stamp_ns(to_stamp(k * cfg.timing.period)) for k in range(n)]
     dds = np.array(series(client.state[c.TOE_FORCE], stamps))
@@ -146,6 +160,19 @@ def test_f_lim_changed_at_run_time_changes_the_landing_force(node_set, client, t
     landing = slice(900, n)
     assert np.abs(dds[landing] - unchanged[landing]).max() > 1.0
     np.testing.assert_allclose(dds[:600], unchanged[:600], rtol=0, atol=TOL)
+
+
+def wait_until_steady(client, steady_s: float = 0.5, timeout: float = 30.0) -> int:
+    """The newest state stamp the client holds once it has not changed for ``steady_s`` (the plant held)."""
+    deadline = time.monotonic() + timeout
+    seen, since = client.latest_state_stamp(), time.monotonic()
+    while time.monotonic() < deadline:
+        client.spin_for(0.05)
+        if (now := client.latest_state_stamp()) != seen:
+            seen, since = now, time.monotonic()
+        elif time.monotonic() - since >= steady_s:
+            return seen
+    raise AssertionError(f"the client's state stream never settled (at {seen} ns)")
 
 
 def wait_until_caught_up(client, cfg, steady_s: float = 4.0, timeout: float = 60.0) -> int:

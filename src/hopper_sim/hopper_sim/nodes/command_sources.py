@@ -48,6 +48,11 @@ class CommandSources:
         """The publisher is a node named as the run's controller in the plant's namespace."""
         return gid is None or self.name(gid) == self.controller
 
+    def is_known(self, gid: bytes | None) -> bool:
+        """The graph has named the publisher's node (a restarted controller's first commands can come before
+        its node is known: refused meanwhile, but not yet evidence of a second command source)."""
+        return gid is None or self.name(gid) is not None
+
     def describe(self, gid: bytes | None) -> str:
         return self.name(gid) or "an unknown publisher"
 

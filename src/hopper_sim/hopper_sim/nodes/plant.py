@@ -469,7 +469,7 @@ class PlantNode(LifecycleNode):
         reason = self.gate.offer_lockstep(ns, f, stamp_ns(to_stamp(self.state.t)), gid, controller, silent)
         if reason is not None:
             self._refused(reason, ns * 1e-9, f, gid)
-            if reason == Refusal.FOREIGN:
+            if reason == Refusal.FOREIGN and self.sources.is_known(gid):  # unknown yet: refused, asked again
                 self._fail(
                     f"motor commands from {self.sources.describe(gid)}, not the run's controller "
                     f"{self.sources.controller}: lockstep refuses to run with two command sources. "
