@@ -23,17 +23,27 @@ EXIT_STOPPED = 0
 
 def launch(target: str, stopped: int = EXIT_STOPPED, argv: list[str] | None = None) -> int:
     """Import ``module:function`` and return what it returns; a signal during the import exits with
-    ``stopped`` (0 for a node, 130 for the ``hopper`` command), no traceback."""
+    ``stopped`` (0 for a node, 130 for the ``hopper`` command), no traceback.
+
+    The stop signals are blocked during the import (a launcher may have started us with them blocked
+    already, :mod:`hopper_sim.system.processes`): one that comes meanwhile stays pending and is looked at
+    once the import is done, so no exception is ever raised inside numpy's or rclpy's import machinery
+    (an exception raised there by a handler could surface as a chained traceback)."""
+    stops = {signal.SIGINT, signal.SIGTERM}
 
     def _stop_quietly(_signum: int, _frame) -> None:
         raise SystemExit(stopped)
 
+    signal.pthread_sigmask(signal.SIG_BLOCK, stops)
     previous = signal.signal(signal.SIGINT, _stop_quietly), signal.signal(signal.SIGTERM, _stop_quietly)
-    # A launcher may start us with the stop signals blocked (hopper_sim.system.processes): one that came
-    # during the interpreter's start-up is pending and is delivered now, to the handler above.
-    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT, signal.SIGTERM})
     module, _, name = target.partition(":")
     main = getattr(importlib.import_module(module), name)
+    if signal.sigpending() & stops:  # stopped during the start-up: discard the signal, end quietly
+        for signum in stops:
+            signal.signal(signum, signal.SIG_IGN)
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, stops)
+        return stopped
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, stops)  # a signal from here on: SystemExit(stopped)
     signal.signal(signal.SIGINT, previous[0])  # from here on ``main`` handles signals its own way
     signal.signal(signal.SIGTERM, previous[1])
     return int((main() if argv is None else main(argv)) or 0)
