@@ -8,10 +8,9 @@ from __future__ import annotations
 
 import math
 import signal
-import time
-from pathlib import Path
 
 import pytest
+from driver_helpers import WAIT_S, command_for, driver_calls, driver_writes, fake_plant, wait_for
 from ros_helpers import (  # noqa: F401 (fixtures)
     ContractClient,
     node_log,
@@ -23,47 +22,6 @@ from ros_helpers import (  # noqa: F401 (fixtures)
 )
 
 from hopper_msgs import contract as c
-from hopper_msgs.ros.conversions import wrench
-from hopper_sim.system.node_table import write_params_file
-
-WAIT_S = 60.0
-
-
-def _fake_plant(node_set, tmp_path: Path, *assignments: str, mode: str = "realtime") -> Path:
-    record = tmp_path / "driver.log"
-    cfg = suite_config(f"node.mode={mode}", "node.backend=fake", "timing.control_rate_hz=250")
-    params = write_params_file(cfg, tmp_path / "params.yaml")
-    extra = tmp_path / "driver.yaml"
-    groups: dict[str, list[str]] = {"fake": [f"      record: {record}"]}
-    for a in assignments:
-        (group, field), value = a.split("=")[0].split("."), a.split("=")[1]
-        groups.setdefault(group, []).append(f"      {field}: {value}")
-    body = "".join(f"    {g}:\n" + "\n".join(lines) + "\n" for g, lines in groups.items())
-    extra.write_text("/**:\n  ros__parameters:\n" + body)
-    from hopper_sim.system.node_table import BY_NAME, ros_args
-    from hopper_sim.system.processes import node_command
-
-    spec = BY_NAME["plant"]
-    args = [*ros_args(params), "--params-file", str(extra)]  # the driver's own group, as a user's second file
-    node_set.start("plant", node_command(spec.package, spec.executable, args))
-    return record
-
-
-def _calls(record: Path) -> list[str]:
-    return record.read_text().splitlines() if record.exists() else []
-
-
-def _writes(record: Path) -> list[float]:
-    return [float(line.split()[1]) for line in _calls(record) if line.startswith("write ")]
-
-
-def _wait_for(pred, timeout: float = WAIT_S) -> bool:
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if pred():
-            return True
-        time.sleep(0.05)
-    return pred()
 
 
 @pytest.fixture
@@ -76,62 +34,47 @@ def commander(ros_context):
         cl.close()
 
 
-def _command(cl: ContractClient, force: float, seconds: float, until=None, most_s: float = 30.0) -> None:
-    """Command ``force`` for ``seconds`` (and on, at most ``most_s``, until ``until()``): on a loaded machine
-    this client's newest sample can be older than the command timeout for a while, and its commands are
-    then refused as stale."""
-    cl.command_publisher()
-    start = time.monotonic()
-    while True:
-        if cl.state[c.TOE_FORCE]:
-            cl.publish_command(wrench(max(cl.state[c.TOE_FORCE]) * 1e-9, force))
-        cl.spin_for(0.004)
-        elapsed = time.monotonic() - start
-        if elapsed >= most_s or (elapsed >= seconds and (until is None or until())):
-            return
-
-
 @pytest.mark.parametrize("stop", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
 def test_commands_are_clamped_nan_refused_and_the_stop_leaves_zero_newtons(node_set, tmp_path, commander, stop):
-    record = _fake_plant(node_set, tmp_path, "safety.max_motor_force=120.0")
+    record = fake_plant(node_set, tmp_path, "safety.max_motor_force=120.0")
     assert commander.spin_until(lambda: len(commander.state[c.TOE_FORCE]) > 20, WAIT_S, node_set)
-    assert _calls(record)[:2] == ["configure", "activate"]
-    _command(commander, 1e6, 0.6, until=lambda: 120.0 in _writes(record))  # far beyond the limit
-    _command(commander, math.nan, 0.3)
-    _command(commander, 33.0, 0.4, until=lambda: 33.0 in _writes(record))
-    assert _wait_for(lambda: 33.0 in _writes(record)), _calls(record)[-5:]
-    writes = _writes(record)
+    assert driver_calls(record)[:2] == ["configure", "activate"]
+    command_for(commander, 1e6, 0.6, until=lambda: 120.0 in driver_writes(record))  # far beyond the limit
+    command_for(commander, math.nan, 0.3)
+    command_for(commander, 33.0, 0.4, until=lambda: 33.0 in driver_writes(record))
+    assert wait_for(lambda: 33.0 in driver_writes(record)), driver_calls(record)[-5:]
+    writes = driver_writes(record)
     assert 120.0 in writes and max(writes) == 120.0  # clamped by the plant, for any backend
     assert all(math.isfinite(f) for f in writes)
     assert commander.refused > 0
     node_set.signal("plant", stop)
     assert node_set.wait("plant", 20.0) == 0, node_log(node_set, "plant")
-    calls = _calls(record)
+    calls = driver_calls(record)
     assert calls[-3:] == ["write 0.0", "deactivate", "close"], calls[-6:]
     assert "robot deactivated: motor at 0 N" in node_log(node_set, "plant")
 
 
 def test_a_backend_error_sets_zero_newtons_and_ends_the_node(node_set, tmp_path):
-    record = _fake_plant(node_set, tmp_path, "fake.fail_after_reads=100")
+    record = fake_plant(node_set, tmp_path, "fake.fail_after_reads=100")
     assert node_set.wait("plant", WAIT_S) == 1, node_log(node_set, "plant")
-    assert _calls(record)[-3:] == ["write 0.0", "deactivate", "close"]
+    assert driver_calls(record)[-3:] == ["write 0.0", "deactivate", "close"]
     log = node_log(node_set, "plant")
     assert "robot read failed: RobotInterfaceError: sensor board stopped answering; motor set to 0 N" in log
     assert "Traceback" not in log
 
 
 def test_lockstep_with_a_robot_on_the_system_clock_is_refused_at_start(node_set, tmp_path):
-    record = _fake_plant(node_set, tmp_path, mode="lockstep")
+    record = fake_plant(node_set, tmp_path, mode="lockstep")
     assert node_set.wait("plant", WAIT_S) == 2, node_log(node_set, "plant")
     assert "lockstep needs a robot that owns simulated time" in node_log(node_set, "plant")
-    assert _calls(record) == []  # refused before the device was opened
+    assert driver_calls(record) == []  # refused before the device was opened
 
 
 def test_the_driver_gets_its_own_parameters_and_the_watchdog_holds_zero(node_set, tmp_path, commander):
-    record = _fake_plant(node_set, tmp_path, "fake.body_height=0.75")
+    record = fake_plant(node_set, tmp_path, "fake.body_height=0.75")
     assert commander.spin_until(lambda: len(commander.state[c.TOE_FORCE]) > 50, WAIT_S, node_set)
-    assert _writes(record) and set(_writes(record)) == {0.0}  # no controller: the watchdog writes 0 N
-    assert _calls(record)[0] == "configure"
+    assert driver_writes(record) and set(driver_writes(record)) == {0.0}  # no controller: the watchdog writes 0 N
+    assert driver_calls(record)[0] == "configure"
     heights = set(commander.state[c.BODY_POSE].values())
     assert heights == {0.75}  # fake.body_height from the user's params file reached the driver
     node_set.stop("plant")
@@ -144,9 +87,9 @@ def test_the_plant_publishes_diagnostics(node_set, tmp_path, commander):
 
     got: list = []
     commander.node.create_subscription(DiagnosticArray, "/diagnostics", lambda m: got.extend(m.status), 10)
-    _fake_plant(node_set, tmp_path)
+    fake_plant(node_set, tmp_path)
     assert commander.spin_until(lambda: any(s.name == "/hopper/plant" for s in got), WAIT_S, node_set)
-    _command(commander, 1e6, 1.5)  # refused? no: clamped; then nothing: the watchdog trips
+    command_for(commander, 1e6, 1.5)  # refused? no: clamped; then nothing: the watchdog trips
     commander.spin_until(lambda: False, 2.5)
     status = [s for s in got if s.name == "/hopper/plant"][-1]
     values = {kv.key: kv.value for kv in status.values}

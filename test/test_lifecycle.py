@@ -21,6 +21,7 @@ import time
 from pathlib import Path
 
 import pytest
+from driver_helpers import command_for, driver_calls, driver_writes, fake_plant, wait_for
 from lifecycle_msgs.srv import ChangeState, GetState
 from ros_helpers import (  # noqa: F401 (fixtures)
     ContractClient,
@@ -31,7 +32,6 @@ from ros_helpers import (  # noqa: F401 (fixtures)
     start_node,
     suite_config,
 )
-from test_driver_seam import _calls, _command, _fake_plant, _wait_for, _writes
 
 from hopper_msgs import contract as c
 from hopper_msgs.ros.conversions import wrench
@@ -83,9 +83,9 @@ def _states(cl: ContractClient) -> int:
 
 def _unchanged_for(cl: ContractClient, record: Path, seconds: float = QUIET_S) -> bool:
     """Nothing new from the plant (driver calls, state messages) over ``seconds`` of spinning."""
-    calls, states = len(_calls(record)), _states(cl)
+    calls, states = len(driver_calls(record)), _states(cl)
     cl.spin_for(seconds)
-    return len(_calls(record)) == calls and _states(cl) == states
+    return len(driver_calls(record)) == calls and _states(cl) == states
 
 
 def _errors(log: str) -> list[str]:
@@ -94,77 +94,77 @@ def _errors(log: str) -> list[str]:
 
 def test_autostart_is_the_default_and_runs_the_loop(node_set, tmp_path, observer):
     cl, lc = observer
-    record = _fake_plant(node_set, tmp_path)
+    record = fake_plant(node_set, tmp_path)
     assert cl.spin_until(lambda: _states(cl) > 20, WAIT_S, node_set), node_log(node_set, "plant")
     assert lc.state(node_set) == "active"
-    assert _calls(record)[:2] == ["configure", "activate"]
-    assert _wait_for(lambda: len(_writes(record)) > 20), _calls(record)[-5:]
+    assert driver_calls(record)[:2] == ["configure", "activate"]
+    assert wait_for(lambda: len(driver_writes(record)) > 20), driver_calls(record)[-5:]
 
 
 def test_without_autostart_a_lifecycle_client_drives_the_transitions(node_set, tmp_path, observer):
     cl, lc = observer
-    record = _fake_plant(node_set, tmp_path, "node.autostart=false")
+    record = fake_plant(node_set, tmp_path, "node.autostart=false")
     assert lc.state(node_set) == "unconfigured"  # the node is up and answers
-    assert _unchanged_for(cl, record) and _calls(record) == [] and _states(cl) == 0
+    assert _unchanged_for(cl, record) and driver_calls(record) == [] and _states(cl) == 0
 
     assert lc.set("configure", node_set)
     assert lc.state(node_set) == "inactive"
-    assert _calls(record) == ["configure"]  # the device is open, the motor is not enabled
+    assert driver_calls(record) == ["configure"]  # the device is open, the motor is not enabled
     assert _unchanged_for(cl, record) and _states(cl) == 0  # nothing is published before activate
     cl.command_publisher()  # matched now: the subscription exists from configure on
     for _ in range(50):  # the controller's commands while inactive: no sample awaits them
         cl.publish_command(wrench(time.time(), 77.0))
         cl.spin_for(0.02)
-    assert _unchanged_for(cl, record) and _calls(record) == ["configure"]
+    assert _unchanged_for(cl, record) and driver_calls(record) == ["configure"]
 
     assert lc.set("activate", node_set)
     assert lc.state(node_set) == "active"
-    assert _calls(record)[:2] == ["configure", "activate"]
-    assert _wait_for(lambda: len(_writes(record)) > 20), _calls(record)[-5:]
+    assert driver_calls(record)[:2] == ["configure", "activate"]
+    assert wait_for(lambda: len(driver_writes(record)) > 20), driver_calls(record)[-5:]
     assert cl.spin_until(lambda: _states(cl) > 20, WAIT_S, node_set), node_log(node_set, "plant")
-    _command(cl, 33.0, 1.0)
-    assert _wait_for(lambda: 33.0 in _writes(record)), _calls(record)[-5:]  # the controller has control
-    assert 77.0 not in _writes(record)  # what came while inactive was never applied
+    command_for(cl, 33.0, 1.0)
+    assert wait_for(lambda: 33.0 in driver_writes(record)), driver_calls(record)[-5:]  # the controller has control
+    assert 77.0 not in driver_writes(record)  # what came while inactive was never applied
 
     assert lc.set("deactivate", node_set)
     assert lc.state(node_set) == "inactive"
-    calls = _calls(record)
+    calls = driver_calls(record)
     assert calls[-2:] == ["write 0.0", "deactivate"], calls[-5:]  # done before the answer came back
     cl.spin_until_quiet(cl.state[c.TOE_FORCE])  # samples published before the deactivate, still in flight
-    assert _unchanged_for(cl, record), _calls(record)[len(calls) - 2 :]  # no period runs: writes stop
+    assert _unchanged_for(cl, record), driver_calls(record)[len(calls) - 2 :]  # no period runs: writes stop
 
-    n_writes, n_states = len(_writes(record)), _states(cl)
+    n_writes, n_states = len(driver_writes(record)), _states(cl)
     assert lc.set("activate", node_set)
-    assert _calls(record)[len(calls)] == "activate"
-    assert _wait_for(lambda: len(_writes(record)) > n_writes + 20), _calls(record)[-5:]
+    assert driver_calls(record)[len(calls)] == "activate"
+    assert wait_for(lambda: len(driver_writes(record)) > n_writes + 20), driver_calls(record)[-5:]
     assert cl.spin_until(lambda: _states(cl) > n_states + 20, WAIT_S, node_set)
 
     assert lc.set("deactivate", node_set) and lc.set("cleanup", node_set)
     assert lc.state(node_set) == "unconfigured"
-    calls = _calls(record)
+    calls = driver_calls(record)
     assert calls[-3:] == ["write 0.0", "deactivate", "close"], calls[-5:]
     assert _unchanged_for(cl, record)
 
     node_set.signal("plant", signal.SIGINT)
     assert node_set.wait("plant", 20.0) == 0, node_log(node_set, "plant")
-    assert _calls(record) == calls  # nothing was owed: closed once, no write after close
+    assert driver_calls(record) == calls  # nothing was owed: closed once, no write after close
     assert not _errors(node_log(node_set, "plant")), node_log(node_set, "plant")
 
 
 def test_shutdown_leaves_zero_newtons_closes_and_ends_the_node(node_set, tmp_path, observer):
     _, lc = observer
-    record = _fake_plant(node_set, tmp_path, "node.autostart=false")
+    record = fake_plant(node_set, tmp_path, "node.autostart=false")
     assert lc.set("configure", node_set) and lc.set("activate", node_set)
-    assert _wait_for(lambda: len(_writes(record)) > 20), _calls(record)[-5:]
+    assert wait_for(lambda: len(driver_writes(record)) > 20), driver_calls(record)[-5:]
     assert lc.set("shutdown", node_set)
     assert node_set.wait("plant", 20.0) == 0, node_log(node_set, "plant")
-    assert _calls(record)[-3:] == ["write 0.0", "deactivate", "close"], _calls(record)[-5:]
+    assert driver_calls(record)[-3:] == ["write 0.0", "deactivate", "close"], driver_calls(record)[-5:]
 
 
 @pytest.mark.parametrize("autostart", [False, True], ids=["client", "autostart"])
 def test_a_device_that_does_not_come_up_fails_configure_with_zero_newtons(node_set, tmp_path, observer, autostart):
     cl, lc = observer
-    record = _fake_plant(node_set, tmp_path, f"node.autostart={str(autostart).lower()}", "fake.fail_configure=true")
+    record = fake_plant(node_set, tmp_path, f"node.autostart={str(autostart).lower()}", "fake.fail_configure=true")
     if autostart:  # ros2 run alone: the node ends, exit 1
         assert node_set.wait("plant", WAIT_S) == 1, node_log(node_set, "plant")
     else:  # the transition fails; the node stays up, in 'unconfigured'
@@ -174,26 +174,26 @@ def test_a_device_that_does_not_come_up_fails_configure_with_zero_newtons(node_s
     assert len(_errors(log)) == 1, log
     assert "the device did not answer (fake.fail_configure)" in _errors(log)[0]
     assert "Traceback" not in log
-    calls = _calls(record)
+    calls = driver_calls(record)
     assert calls == ["configure", "write 0.0", "deactivate", "close"], calls  # 0 N, never enabled
     assert _states(cl) == 0
 
 
 def test_a_drive_that_refuses_to_enable_fails_activate_with_zero_newtons(node_set, tmp_path, observer):
     cl, lc = observer
-    record = _fake_plant(node_set, tmp_path, "node.autostart=false", "fake.fail_activate=true")
+    record = fake_plant(node_set, tmp_path, "node.autostart=false", "fake.fail_activate=true")
     assert lc.set("configure", node_set)
     assert not lc.set("activate", node_set)
     assert lc.state(node_set) == "inactive"  # back where the transition started: the device stays open
     log = node_log(node_set, "plant")
     assert len(_errors(log)) == 1 and "lifecycle activate failed: robot: the drive refused" in log, log
-    assert _calls(record) == ["configure", "activate", "write 0.0", "deactivate"], _calls(record)
+    assert driver_calls(record) == ["configure", "activate", "write 0.0", "deactivate"], driver_calls(record)
     assert _unchanged_for(cl, record) and _states(cl) == 0  # no loop, nothing published
     assert lc.set("cleanup", node_set)
-    assert _calls(record)[-1] == "close"
+    assert driver_calls(record)[-1] == "close"
     node_set.signal("plant", signal.SIGTERM)
     assert node_set.wait("plant", 20.0) == 0, node_log(node_set, "plant")
-    assert set(_writes(record)) == {0.0}
+    assert set(driver_writes(record)) == {0.0}
 
 
 def _answer(cl: ContractClient, answered: set[int], seconds: float) -> None:
