@@ -41,6 +41,7 @@ from hopper_sim.emulator.process import start_emulator
 
 DROP = {"scenario.name": "drop", "controller.mode": "force_limit"}
 HOP = {"scenario.name": "hop", "controller.mode": "force_limit"}
+PAPER_HOP = {"scenario.name": "hop", "controller.mode": "paper"}
 CLOSED_LOOP_READ_TIMEOUT = 0.2
 """The closed loops use 0.2 s instead of the default 20 ms: on a loaded shared machine the emulator
 process is sometimes not scheduled for more than 20 ms, which the default (rightly) reports as link lost."""
@@ -125,18 +126,21 @@ def closed_loops(tmp: Path) -> None:
             cfg, log, truth, stats, raw = _hw_run({**DROP, "emulator.clock": clock}, 0.45, tmp, sensors=sensors)
             print(f"{'hopper_hw ' + sensors:<22} {_landing(cfg, truth)}   (estimate: {_landing(cfg, log)})")
             losses.append((f"drop {clock} {sensors}", stats, raw))
-        sim_hop = load_config(None, values={**HOP, "timing.command_delay_samples": delay})
-        sim_apex = _apex(sim_hop, simulate(sim_hop, 2.2))
-        print(f"hop apex (toe), 2.2 s: simulator {', '.join(f'{a:.4f}' for a in sim_apex)} m")
-        for sensors in ("estimated", "ideal"):
-            cfg, log, truth, stats, raw = _hw_run({**HOP, "emulator.clock": clock}, 2.2, tmp, sensors=sensors)
-            apex = _apex(cfg, truth)
-            rel = ", ".join(f"{(a - s) / s * 100:+.1f} %" for a, s in zip(apex, sim_apex, strict=False))
-            print(f"                       hopper_hw {sensors:<9} {', '.join(f'{a:.4f}' for a in apex)} m ({rel})")
-            losses.append((f"hop {clock} {sensors}", stats, raw))
+        for hop in (HOP, PAPER_HOP):
+            sim_hop = load_config(None, values={**hop, "timing.command_delay_samples": delay})
+            sim_apex = _apex(sim_hop, simulate(sim_hop, 2.2))
+            mode = hop["controller.mode"]
+            print(f"hop apex (toe), {mode}, 2.2 s: simulator {', '.join(f'{a:.4f}' for a in sim_apex)} m")
+            for sensors in ("estimated", "ideal"):
+                cfg, log, truth, stats, raw = _hw_run({**hop, "emulator.clock": clock}, 2.2, tmp, sensors=sensors)
+                apex = _apex(cfg, truth)
+                rel = ", ".join(f"{(a - s) / s * 100:+.1f} %" for a, s in zip(apex, sim_apex, strict=False))
+                print(f"                       hopper_hw {sensors:<9} {', '.join(f'{a:.4f}' for a in apex)} m ({rel})"
+                      f"{'' if len(apex) == len(sim_apex) else f'  {len(apex)} of {len(sim_apex)} hops'}")
+                losses.append((f"hop {mode} {clock} {sensors}", stats, raw))
     print("== link losses (emulator.drop_rate = corrupt_rate = 0.001 per frame and direction)")
     for name, s, raw in losses:
-        print(f"{name:<22} frames {s['frames']:5d}  emulated: dropped {raw['dropped'].size}, bit-flipped"
+        print(f"{name:<30} frames {s['frames']:5d}  emulated: dropped {raw['dropped'].size}, bit-flipped"
               f" {raw['corrupted'].size};  host saw: lost {s['frames_lost']}, CRC errors {s['crc_errors']},"
               f" bad version/length {s['version_errors'] + s['length_errors']}, skipped bytes {s['bytes_skipped']};"
               f" samples missed {s['missed_samples']}")
@@ -178,7 +182,8 @@ def main() -> int:
         round_trips(args.pings, tmp)
         closed_loops(tmp)
         kill_detection(tmp)
-    print(f"(protocol v{pr.PROTOCOL_VERSION}, frame {pr.OVERHEAD + 20} bytes sensor / {pr.OVERHEAD + 4} bytes command)")
+    sensor = pr.OVERHEAD + pr.PAYLOADS[pr.MsgType.SENSORS][1].size
+    print(f"(protocol v{pr.PROTOCOL_VERSION}, frame {sensor} bytes sensor / {pr.OVERHEAD + 4} bytes command)")
     return 0
 
 

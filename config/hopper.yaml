@@ -94,6 +94,7 @@
       loadcell_bias: 50000.0        # calibration: load cell ADC counts at zero load (tare)
       imu_scale: 0.001              # calibration: IMU m/s^2 per count
       imu_bias: 0.0                 # calibration: IMU bias (m/s^2)
+      imu_dv_scale: 0.000001        # calibration: IMU delta-velocity m/s per count (protocol v2)
       gravity: 9.81                 # local g for the IMU
       sensors: estimated            # estimated (encoder, load cell, IMU) | ideal (emulator: true states)
       contact_on: 5.0               # estimator: load cell N above which the toe is on the ground
@@ -117,6 +118,7 @@
       imu_scale: 0.001
       imu_noise: 0.05               # m/s^2, standard deviation
       imu_bias: 0.0
+      imu_dv_scale: 0.000001
       latency: 0.0                  # s, one way, both directions
       drop_rate: 0.001              # share of frames lost, each direction
       corrupt_rate: 0.001           # share of frames with one bit flipped, each direction

@@ -57,6 +57,19 @@ def test_hop_apex_matches_the_simulator_backend(tmp_path):
     assert hw == pytest.approx(sim, rel=0.10), (hw, sim)
 
 
+def test_the_paper_law_hops_through_the_driver_on_estimated_sensors(tmp_path):
+    """``controller.mode: paper`` on the estimated state through driver + emulator (default noise, 0.1 % of
+    frames dropped and 0.1 % bit-flipped each way): it stopped hopping after the first landing before the
+    estimator's fixes (the toe parked a few mm above the ground, docs in the README's real-robot section)."""
+    values = {"scenario.name": "hop", "controller.mode": "paper", "emulator.clock": "sync"}
+    cfg, _log, truth, _stats, _ = run_through_emulator(tmp_path, values, 2.2)
+    limits = (cfg.robot.z_bls, cfg.robot.z_bus, cfg.robot.z_tus)
+    sim_log = simulate(load_config(None, values=values), 2.2)
+    hw, sim = ([a for a in run_metrics(vars(r), "hop", limits).hop_apex_m if a > 0.1] for r in (truth, sim_log))
+    assert len(hw) == len(sim) == 2, (hw, sim)
+    assert hw == pytest.approx(sim, rel=0.05), (hw, sim)
+
+
 def test_udp_transport_closes_the_same_loop(tmp_path):
     values = {**DROP, "emulator.transport": "udp"}
     cfg, _log, truth, _stats, _ = run_through_emulator(tmp_path, values, 0.45)

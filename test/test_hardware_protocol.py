@@ -33,14 +33,14 @@ def test_crc16_ccitt_known_vectors(data, crc):
 
 def test_frame_layout_byte_by_byte():
     frame = pr.encode(pr.Command(-1500), seq=0x0102, time_us=0x0A0B0C0D)
-    assert frame[:11] == bytes([0xA5, 0x5A, 1, 0x10, 4, 0x02, 0x01, 0x0D, 0x0C, 0x0B, 0x0A])
+    assert frame[:11] == bytes([0xA5, 0x5A, 2, 0x10, 4, 0x02, 0x01, 0x0D, 0x0C, 0x0B, 0x0A])
     assert frame[11:15] == (-1500).to_bytes(4, "little", signed=True)
     assert int.from_bytes(frame[15:], "little") == crc16_bitwise(frame[2:15])
-    assert len(pr.encode(pr.Sensors(0, 0, 0, 0, 0, 0), 0, 0)) == 33
+    assert len(pr.encode(pr.Sensors(0, 0, 0, 0, 0, 0, 0), 0, 0)) == 37
 
 
 SAMPLES = [
-    pr.Sensors(2**31 - 1, -(2**31), 12345, -678, 0xFFFF, 65535),
+    pr.Sensors(2**31 - 1, -(2**31), 12345, -(2**31), -678, 0xFFFF, 65535),
     pr.TrueState(0.5, -1.25, 0.0, -2.5, 60.0, 1000, int(pr.Status.ENABLED), 7),
     pr.Pong(0xDEADBEEF),
     pr.Command(-5_000_000),
@@ -62,7 +62,7 @@ def test_encode_decode_round_trip(msg):
 
 
 def _stream(n: int, start: int = 1) -> list[bytes]:
-    return [pr.encode(pr.Sensors(i, -i, 2 * i, 0, 0, i), start + i, 1000 * i) for i in range(n)]
+    return [pr.encode(pr.Sensors(i, -i, 2 * i, 3 * i, 0, 0, i), start + i, 1000 * i) for i in range(n)]
 
 
 def test_parser_takes_any_chunking():
@@ -85,14 +85,14 @@ def test_parser_resyncs_after_garbage():
 
 
 def test_every_single_bit_error_is_detected_and_never_applied():
-    good = pr.encode(pr.Sensors(123456, 50000, 9810, 0, 1, 9), 5, 777)
+    good = pr.encode(pr.Sensors(123456, 50000, 9810, 98100, 0, 1, 9), 5, 777)
     for bit in range(len(good) * 8):
         bad = bytearray(good)
         bad[bit // 8] ^= 1 << (bit % 8)
         parser = pr.FrameParser()
-        after = pr.encode(pr.Sensors(1, 2, 3, 4, 5, 6), 6, 778)
+        after = pr.encode(pr.Sensors(1, 2, 3, 7, 4, 5, 6), 6, 778)
         frames = parser.feed(bytes(bad) + after)
-        assert [f.msg for f in frames] == [pr.Sensors(1, 2, 3, 4, 5, 6)], bit  # the good frame after it survives
+        assert [f.msg for f in frames] == [pr.Sensors(1, 2, 3, 7, 4, 5, 6)], bit  # the good frame after it survives
         s = parser.stats
         assert s.crc_errors + s.version_errors + s.length_errors + (s.bytes_skipped > 0) >= 1, bit
 
@@ -120,7 +120,7 @@ def test_sequence_wraps_without_a_gap_and_repeats_are_counted():
 def test_other_versions_and_oversized_lengths_are_refused():
     frame = bytearray(pr.encode(pr.Ping(1), 1, 0))
     other = bytearray(frame)
-    other[2] = 2
+    other[2] = 1  # a version-1 board (SENSORS without imu_dv): refused, never misread
     big = bytearray(frame)
     big[4] = pr.MAX_PAYLOAD + 1
     parser = pr.FrameParser()
@@ -142,3 +142,12 @@ def test_fault_text_names_the_faults():
 def test_hysteresis_thresholds_are_checked():
     with pytest.raises(ParamError, match=r"hardware\.contact_off"):
         HardwareParams(contact_on=2.0, contact_off=3.0)
+
+
+def test_the_delta_velocity_counter_wraps_without_a_jump():
+    """imu_dv counts up for ever (9.81 m/s per second at rest): its difference across the 2^31 wrap is the
+    true one, so the host's integral has no jump every 219 s."""
+    before, after = 2**31 - 5000, 2**31 + 4810  # the counter, before and after one 9.81 mm/s period
+    assert pr.counter_delta(pr.wrap_i32(after), pr.wrap_i32(before)) == 9810
+    assert pr.wrap_i32(after) < 0 < pr.wrap_i32(before)
+    assert pr.counter_delta(5, 10) == -5

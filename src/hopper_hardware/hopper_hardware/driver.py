@@ -67,6 +67,8 @@ class HardwareRobot(RobotInterface):
         self.estimator = StateEstimator(self.p)
         self._unwrap = pr.TimeUnwrapper()
         self._t_dev: float | None = None
+        self._dv: int | None = None
+        """The IMU delta-velocity counter of the last sample applied (protocol v2)."""
         self._state: RobotState | None = None
         self._status = 0
         self._applied = 0.0
@@ -289,6 +291,7 @@ class HardwareRobot(RobotInterface):
 
     def _apply(self, frame: pr.Frame, t_dev: float, rx: float) -> None:
         msg = frame.msg
+        dt = None if self._t_dev is None else t_dev - self._t_dev
         self._t_dev = t_dev
         self._status, self._applied, self._ack = msg.status, msg.applied_mn * 1e-3, msg.ack
         self._offset = min(self._offset, rx - t_dev)
@@ -298,8 +301,10 @@ class HardwareRobot(RobotInterface):
             self._state = RobotState(t_dev, msg.z_b, msg.v_b, msg.z_t, msg.v_t, msg.f_contact)
             return
         cal = self._cal
+        dv = None if self._dv is None or not dt else cal.delta_v(pr.counter_delta(msg.imu_dv, self._dv), dt)
+        self._dv = msg.imu_dv
         self._state = self.estimator.update(t_dev, cal.leg(msg.encoder), cal.force(msg.load_cell),
-                                            cal.specific_force(msg.imu))
+                                            cal.specific_force(msg.imu), dv)
 
     def _stamped(self, now: float, call: float) -> RobotState:
         """The newest state, stamped: device time + the smallest (monotonic receive time - device time) seen

@@ -7,14 +7,19 @@ device's time stamps (so a lost frame only makes one step longer):
 * **Contact** from the load cell with hysteresis: on above ``contact_on``, off below ``contact_off``.
   In flight the reported ``f_contact`` is 0 (a toe in the air carries no load; the load cell's noise
   is not handed on), in stance the calibrated reading.
-* **Body, always**: z_b, v_b propagated with the IMU acceleration a = s_imu - g (exact for an IMU
-  that averages over the period, as the emulator's does).
+* **Body, always**: z_b, v_b propagated with the IMU acceleration a = s_imu - g, the mean over the step:
+  from the board's delta-velocity when it reports one (protocol v2: exact across lost frames), else from
+  the last period's mean (exact for an averaging IMU as long as no frame is lost).
+* **Touchdown** (the first stance sample): the toe touched somewhere in the last period, so the ground
+  model's indentation and the leg kinematics of that period are not this sample's: the flight
+  prediction (toe one leg length below the body) starts the stance.
 * **Stance**: the toe is on the ground. ``ground_model: compliant``: its indentation d from the load
   cell through the ground's spring-damper, d' = (F - K d)/R (integrated exactly per step, d = 0 at
   touchdown), z_t = -d, v_t = -d'; ``rigid``: z_t = v_t = 0. The body is one leg length above it,
   z_b = z_t + l (reset every sample), and its velocity is pulled to the leg kinematics v_t + l'
   (raw encoder difference) with time constant ``velocity_blend_tau``: the IMU carries the fast part
-  (no lag at touchdown), the encoder removes the drift.
+  (no lag at touchdown), the encoder removes the drift. Both sides of the blend are means over the
+  step (the kinematics are half a step old; the IMU velocity at the step's end would bias it by a dt/2).
 * **Flight**: body from the IMU (integrated from the last stance sample: reset at lift-off), toe one
   leg length below it, z_t = z_b - l, v_t = v_b - l'_f with l'_f the leg rate low-passed with
   ``leg_rate_tau``.
@@ -44,10 +49,12 @@ class Calibration:
     loadcell_bias: float
     imu_scale: float
     imu_bias: float
+    imu_dv_scale: float = 1e-6
 
     @classmethod
     def from_params(cls, p: HardwareParams) -> Calibration:
-        return cls(p.counts_per_m, p.leg_offset, p.loadcell_n_per_count, p.loadcell_bias, p.imu_scale, p.imu_bias)
+        return cls(p.counts_per_m, p.leg_offset, p.loadcell_n_per_count, p.loadcell_bias, p.imu_scale, p.imu_bias,
+                   p.imu_dv_scale)
 
     def leg(self, counts: int) -> float:
         """Leg length l = z_b - z_t (m)."""
@@ -60,6 +67,10 @@ class Calibration:
     def specific_force(self, counts: int) -> float:
         """IMU vertical specific force (m/s^2, +g at rest)."""
         return counts * self.imu_scale - self.imu_bias
+
+    def delta_v(self, counts: int, dt: float) -> float:
+        """The specific force integrated over ``dt`` s (m/s) from a delta-velocity count difference."""
+        return counts * self.imu_dv_scale - self.imu_bias * dt
 
 
 class StateEstimator:
@@ -75,10 +86,17 @@ class StateEstimator:
         self.z_b = self.v_b = self.z_t = self.v_t = 0.0
         self.leg = self.leg_rate = 0.0
         self.indent = 0.0
+        self.v_mean = 0.0
         self.touchdowns = self.liftoffs = 0
 
-    def update(self, t: float, leg: float, force: float, specific_force: float) -> RobotState:
-        """The state at device time ``t`` from one sample (leg length m, load-cell N, IMU m/s^2)."""
+    def update(
+        self, t: float, leg: float, force: float, specific_force: float, delta_v: float | None = None
+    ) -> RobotState:
+        """The state at device time ``t`` from one sample (leg length m, load-cell N, IMU m/s^2).
+
+        ``delta_v``: the IMU's integral of the specific force (m/s) since the previous sample given here, if
+        the board reports one (protocol v2: exact across lost frames, where the mean of the last period,
+        ``specific_force``, is not: a frame lost in the push-off impulse left 0.39 m/s for the flight)."""
         p = self.p
         if self.t is None:
             return self._start(t, leg, force)
@@ -93,13 +111,13 @@ class StateEstimator:
             raw_rate - self.leg_rate
         )
         self.leg = leg
-        a = specific_force - p.gravity
+        a = (specific_force if delta_v is None else delta_v / dt) - p.gravity  # the mean over the step
         self.z_b += self.v_b * dt + 0.5 * a * dt * dt
+        self.v_mean = self.v_b + 0.5 * a * dt  # the body's mean velocity over the step
         self.v_b += a * dt
-        if self.contact:
-            if not was:
-                self.touchdowns += 1
-                self.indent = 0.0
+        if self.contact and not was:
+            self._touchdown(leg)
+        elif self.contact:
             self._stance(dt, force, raw_rate)
         else:
             if was:
@@ -124,6 +142,17 @@ class StateEstimator:
         self.v_b = self.v_t = p.initial_velocity
         return self.state(force)
 
+    def _touchdown(self, leg: float) -> None:
+        """The first stance sample: the toe touched somewhere in the last period, so the ground model's
+        indentation over a whole period (a 100 N damper force at 2.5 m/s reads as 2.3 mm) and the kinematic
+        velocity of a period partly in flight are not this sample's. The flight prediction is (the toe one
+        leg length below the IMU-integrated body): its depth below 0 starts the indentation, no blend."""
+        self.touchdowns += 1
+        z_t = self.z_b - leg
+        self.indent = max(0.0, -z_t) if self.p.ground_model == "compliant" else 0.0
+        self.z_t, self.v_t = -self.indent, self.v_b - self.leg_rate
+        self.z_b = self.z_t + leg
+
     def _stance(self, dt: float, force: float, raw_rate: float) -> None:
         p = self.p
         if p.ground_model == "compliant":
@@ -136,4 +165,7 @@ class StateEstimator:
             self.z_t = self.v_t = 0.0
         self.z_b = self.z_t + self.leg
         blend = 1.0 - math.exp(-dt / p.velocity_blend_tau)
-        self.v_b += blend * (self.v_t + raw_rate - self.v_b)
+        # The leg kinematics v_t + raw_rate are the means over the step (half a step old): compared with the
+        # IMU's mean over the same step they have no bias. Compared with v_b at the step's end (as before)
+        # they pulled v_b back by a dt / 2 while the body accelerates: -0.015 m/s at the paper's push-off.
+        self.v_b += blend * (self.v_t + raw_rate - self.v_mean)

@@ -22,7 +22,7 @@ class HardwareParams(ParamGroup):
     transport: str = param("serial", "Link to the board: 'serial' (hardware.port) or 'udp' (hardware.address)",
                            choices=TRANSPORTS)
     port: str = param("/dev/ttyUSB0", "Serial port of the board (a pty of hopper emulate works the same)")
-    baud: int = param(921600, "Serial baud rate (a 33-byte frame at 1 kHz needs >= 400000)", min=1200, max=12_000_000)
+    baud: int = param(921600, "Serial baud rate (a 37-byte frame at 1 kHz needs >= 400000)", min=1200, max=12_000_000)
     address: str = param("127.0.0.1", "UDP: IP address of the board")
     udp_port: int = param(7400, "UDP: port of the board", min=1, max=65535)
     connect_timeout: float = param(1.0, "Seconds to wait for the board's first valid frame on configure/activate",
@@ -45,6 +45,8 @@ class HardwareParams(ParamGroup):
     loadcell_bias: float = param(50000.0, "Load-cell ADC counts at zero load (tare)")
     imu_scale: float = param(0.001, "IMU vertical specific force per count (m/s^2)", min=0.0, min_exclusive=True)
     imu_bias: float = param(0.0, "IMU bias (m/s^2), subtracted after scaling")
+    imu_dv_scale: float = param(1e-6, "IMU delta-velocity (the running integral of the specific force) per count"
+                                " (m/s)", min=0.0, min_exclusive=True)
     gravity: float = param(9.81, "Local gravity (m/s^2) the IMU's specific force is corrected with", min=0.0)
     # State estimator.
     sensors: str = param("estimated", "'estimated': states from encoder, load cell and IMU; 'ideal': the device"

@@ -1,4 +1,4 @@
-"""The hopper wire protocol, version 1 (docs/protocol.md): frames, CRC, encoder and streaming parser.
+"""The hopper wire protocol, version 2 (docs/protocol.md): frames, CRC, encoder and streaming parser.
 
 ROS-free and I/O-free: :func:`encode` turns a message into the bytes of one frame, and
 :class:`FrameParser` turns any byte stream (serial chunks or UDP datagrams) back into frames,
@@ -9,7 +9,7 @@ Frame (little-endian)::
 
     offset  size  field
     0       2     sync 0xA5 0x5A
-    2       1     protocol version (1)
+    2       1     protocol version (2)
     3       1     message type (MsgType)
     4       1     payload length n (<= MAX_PAYLOAD)
     5       2     sequence number (per sender, +1 per frame, wraps at 65536)
@@ -26,13 +26,23 @@ from dataclasses import dataclass, fields
 from enum import IntEnum, IntFlag
 from typing import NamedTuple
 
-PROTOCOL_VERSION = 1
+PROTOCOL_VERSION = 2
 SYNC = b"\xa5\x5a"
 HEADER = struct.Struct("<2sBBBHI")
 HEADER_SIZE = HEADER.size  # 11
 CRC_SIZE = 2
 MAX_PAYLOAD = 64
 OVERHEAD = HEADER_SIZE + CRC_SIZE
+
+
+def counter_delta(new: int, old: int) -> int:
+    """``new - old`` of a 32-bit counter that wraps (as a signed i32 on the wire)."""
+    return (new - old + 2**31) % 2**32 - 2**31
+
+
+def wrap_i32(value: int) -> int:
+    """A running counter as the signed 32-bit integer the frame carries."""
+    return (value + 2**31) % 2**32 - 2**31
 
 
 def crc16_ccitt(data: bytes, init: int = 0xFFFF) -> int:
@@ -96,6 +106,9 @@ class Sensors(NamedTuple):
     """Load-cell ADC counts (force = (counts - hardware.loadcell_bias) * hardware.loadcell_n_per_count)."""
     imu: int
     """Body IMU vertical specific force, counts (m/s^2 = counts * hardware.imu_scale; +g at rest)."""
+    imu_dv: int
+    """The IMU's running integral of that specific force (delta-velocity), counts of hardware.imu_dv_scale m/s,
+    wrapping at 2^32 (:func:`counter_delta`): exact across lost frames, where ``imu`` (one period's mean) is not."""
     applied_mn: int
     """Motor force the drive held over the last period (mN, + on the toe)."""
     status: int
@@ -149,7 +162,7 @@ class Ping(NamedTuple):
 Message = Sensors | TrueState | Pong | Command | Enable | SetWatchdog | ClearFault | SetReport | Ping
 
 PAYLOADS: dict[MsgType, tuple[type, struct.Struct]] = {
-    MsgType.SENSORS: (Sensors, struct.Struct("<iiiiHH")),
+    MsgType.SENSORS: (Sensors, struct.Struct("<iiiiiHH")),
     MsgType.TRUE_STATE: (TrueState, struct.Struct("<fffffiHH")),
     MsgType.PONG: (Pong, struct.Struct("<I")),
     MsgType.COMMAND: (Command, struct.Struct("<i")),

@@ -62,6 +62,9 @@ class Device:
         self.watchdog_s = 0.05
         self.last_command = 0.0
         self.accel = 0.0
+        self.delta_v = 0.0
+        """The IMU's running integral of the specific force it reports (m/s), per period stepped."""
+        self._stepped = False
         self.counters = Counters()
         self.truth: list[tuple] = []
 
@@ -120,6 +123,7 @@ class Device:
                 self.plant.step(force)
                 self.accel = (self.plant.body.v - v0) / self.plant.period
             self.applied = force
+            self._stepped = True
         return self._sample_frame(now)
 
     def status(self) -> int:
@@ -143,13 +147,19 @@ class Device:
             msg = pr.Sensors(*self._counts(st.z_b - st.z_t, st.f_contact), applied_mn, status, self.ack)
         return self._frame(msg)
 
-    def _counts(self, leg: float, force: float) -> tuple[int, int, int]:
+    def _counts(self, leg: float, force: float) -> tuple[int, int, int, int]:
+        """Encoder, load-cell, IMU and IMU delta-velocity counts (the last integrates the specific force
+        reported for each period stepped since the previous frame, noise and bias included, as an IMU's
+        delta-velocity output does)."""
         ep, rng = self.ep, self.rng
         enc = int(round(leg * ep.encoder_counts_per_m))
         noise_f, noise_a = rng.standard_normal(2)
         load = int(round(ep.loadcell_bias + (force + ep.loadcell_noise * noise_f) / ep.loadcell_n_per_count))
         specific = self.accel + self.cfg.scenario.g + ep.imu_bias + ep.imu_noise * noise_a
-        return enc, load, int(round(specific / ep.imu_scale))
+        if self._stepped:
+            self.delta_v += specific * self.period_us * 1e-6
+            self._stepped = False
+        return enc, load, int(round(specific / ep.imu_scale)), pr.wrap_i32(int(round(self.delta_v / ep.imu_dv_scale)))
 
     def _frame(self, msg: pr.Message) -> bytes:
         self.seq = (self.seq + 1) & 0xFFFF

@@ -32,6 +32,8 @@ class EmulatorParams(ParamGroup):
     imu_scale: float = param(0.001, "IMU scale (m/s^2 per count)", min=0.0, min_exclusive=True)
     imu_noise: float = param(0.05, "IMU noise, standard deviation (m/s^2)", min=0.0)
     imu_bias: float = param(0.0, "IMU bias (m/s^2)")
+    imu_dv_scale: float = param(1e-6, "IMU delta-velocity per count (m/s; the running integral of the reported"
+                                " specific force)", min=0.0, min_exclusive=True)
     latency: float = param(0.0, "One-way link latency (s), both directions", min=0.0, max=1.0)
     drop_rate: float = param(0.001, "Probability that a frame is lost, each direction", min=0.0, max=1.0)
     corrupt_rate: float = param(0.001, "Probability that a frame has one bit flipped, each direction",
