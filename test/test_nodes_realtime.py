@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 import signal
+import time
 
 import numpy as np
 import pytest
@@ -166,19 +167,23 @@ def test_a_stale_reference_gives_no_command(node_set, ros_context, tmp_path):
         params = start_suite(node_set, cfg, tmp_path, names=("controller",))  # our reference, not the node
         start_node(node_set, cfg, params, "plant")
 
-        def stream_reference(stamp_s, seconds: float) -> None:
-            end = client.node.get_clock().now().nanoseconds + seconds * 1e9
-            while client.node.get_clock().now().nanoseconds < end:
+        def stream_reference(stamp_s, seconds: float, until=lambda: True) -> None:
+            """Publish the reference of ``stamp_s()`` for ``seconds``, and on until ``until()`` (at most WAIT_S)."""
+            start = time.monotonic()
+            while (elapsed := time.monotonic() - start) < seconds or (not until() and elapsed < WAIT_S):
                 for pub, msg in zip(pubs, reference_messages(ToeReference(stamp_s(), 0.0, 0.0)), strict=True):
                     pub.publish(msg)
                 client.spin_for(0.005)
 
         # sample 0 waits for the first command (a simulated robot's time starts controlled): the reference
-        # of t = 0 gets it; then, stuck at t = 0, it is stale for every later sample
+        # of t = 0 gets it; then, stuck at t = 0, it is stale for every later sample. Under load the
+        # controller can take more than the 1 s to match this client's reference publishers: stream on until
+        # the plant ran on (it stayed at sample 0 once)
         assert client.spin_until(lambda: len(client.state[c.TOE_FORCE]) >= 1, WAIT_S, node_set)
-        stream_reference(lambda: 0.0, 1.0)  # a reference stuck at t = 0
         limit_ns = round((cfg.node.command_timeout + cfg.timing.period) * 1e9)
-        assert max(client.state[c.TOE_FORCE]) > 10 * limit_ns  # the plant ran on meanwhile
+        ran_on = lambda: max(client.state[c.TOE_FORCE]) > 10 * limit_ns  # noqa: E731
+        stream_reference(lambda: 0.0, 1.0, until=ran_on)  # a reference stuck at t = 0
+        assert ran_on(), node_log(node_set, "plant")  # the plant ran on meanwhile
         assert [ns for ns in client.command if ns > limit_ns] == []
         logged = lambda: "is stale for the state" in node_log(node_set, "controller")  # noqa: E731
         assert client.spin_until(logged, 10.0), node_log(node_set, "controller")  # its log is read by a thread
