@@ -41,6 +41,21 @@ def test_roundtrip_signals_and_params(tmp_path, run, storage):
     assert got.params == json.loads(json.dumps(cfg.as_dict()))
 
 
+def test_alpha_that_lost_its_first_messages_is_matched_from_the_end_and_said_so(tmp_path, run):
+    """alpha has no stamp: with 5 of its first messages missing (a realtime recorder that matched its writer
+    late), matching by order from the first command shifted every alpha by 5 samples, silently."""
+    from hopper_msgs import contract
+
+    cfg, log = run
+    write_log_bag(tmp_path / "b", log, cfg, skip_first={contract.ALPHA: 5})
+    got = read_run(tmp_path / "b")
+    np.testing.assert_array_equal(got.signals["t"], np.round(log.t[5:] * 1e9) * 1e-9)
+    np.testing.assert_array_equal(got.signals["alpha"], log.alpha[5:])
+    assert len(got.notes) == 1 and f"{len(log.t) - 5} messages for {len(log.t)} motor commands" in got.notes[0]
+    write_log_bag(tmp_path / "complete", log, cfg)
+    assert read_run(tmp_path / "complete").notes == ()  # nothing to say about a complete bag
+
+
 @pytest.mark.parametrize("storage", ["mcap", "sqlite3"])
 def test_metadata_as_rosbag2_writes_it(tmp_path, run, storage):
     import yaml

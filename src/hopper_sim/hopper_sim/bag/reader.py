@@ -54,6 +54,8 @@ class BagRun:
     params: dict[str, Any]
     """Flat ``group.field`` values from the bag's custom_data (empty if it has none)."""
     counts: dict[str, int]
+    notes: tuple[str, ...] = ()
+    """What the reader had to assume (for the analysis to warn about)."""
 
 
 def open_reader(path: str | Path) -> Reader:
@@ -133,7 +135,12 @@ def read_run(path: str | Path) -> BagRun:
         by_stamp[rel][stamp] = STAMPED[rel][1](msg)
         if rel == "motor/force_command":
             command_stamps.append(stamp)
-    return BagRun(_align(path, by_stamp, alpha, command_stamps), params, counts)
+    notes = ()
+    if alpha and command_stamps and len(alpha) != len(command_stamps):
+        notes = (f"{ALPHA}: {len(alpha)} messages for {len(command_stamps)} motor commands; alpha has no stamp and"
+                 " is matched to the commands by order, from the last one back (a recorder that matched late"
+                 " misses the first of either)",)
+    return BagRun(_align(path, by_stamp, alpha, command_stamps), params, counts, notes)
 
 
 def _align(path, by_stamp: dict[str, dict[int, float]], alpha: list[float], cmd_stamps: list[int]) -> dict:
@@ -142,9 +149,9 @@ def _align(path, by_stamp: dict[str, dict[int, float]], alpha: list[float], cmd_
         by_stamp[ALPHA] = dict(zip(cmd_stamps, alpha, strict=True))
     elif not cmd_stamps:
         raise BagError(f"{path}: bag has alpha but no motor/force_command to match it with")
-    else:
+    else:  # from the end: both were published until the run ended; a late match cut the start of one
         n = min(len(alpha), len(cmd_stamps))
-        by_stamp[ALPHA] = dict(zip(cmd_stamps[:n], alpha[:n], strict=True))
+        by_stamp[ALPHA] = dict(zip(cmd_stamps[len(cmd_stamps) - n:], alpha[len(alpha) - n:], strict=True))
     present = [rel for rel, d in by_stamp.items() if d]
     stamps = sorted(set.intersection(*(set(by_stamp[rel]) for rel in present)))
     if not stamps:

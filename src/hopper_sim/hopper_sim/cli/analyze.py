@@ -54,6 +54,8 @@ def load(bag: str) -> tuple[BagRun, RunConfig]:
         run = read_run(bag)
     except BagError as exc:
         raise UserError(str(exc)) from None
+    for note in run.notes:
+        print(f"hopper analyze: warning: {bag}: {note}", file=sys.stderr)
     if not run.params:
         print(f"hopper analyze: warning: {bag} carries no run parameters; using the defaults", file=sys.stderr)
     cfg, missing = run_config(run.params)
