@@ -68,6 +68,9 @@
       autostart: true               # plant: configure + activate at start; false: wait for ros2 lifecycle set
     safety:                         # enforced by the plant node for every robot backend
       max_motor_force: 5000.0       # every command is clamped to +/- this (N) before the backend sees it
+      rate_guard: warn              # realtime, fewer distinct commands/s than min_command_share of the rate: stop | warn | off
+      min_command_share: 0.75       # of timing.control_rate_hz (1 kHz: 750 Hz; the pre-flight's minimum is 737 Hz)
+      rate_window: 0.1              # s of robot time the command rate is measured over
     bag:                            # the recorder (hopper bag record / ros2 run hopper_sim recorder)
       storage: mcap                 # mcap (Foxglove, PlotJuggler) | sqlite3
       topics: ""                    # comma-separated contract topics (e.g. "toe/force,motor/force_command"); "": all

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 import signal
+import time
 
 import pytest
 from driver_helpers import WAIT_S, command_for, driver_calls, driver_writes, fake_plant, wait_for
@@ -22,6 +23,7 @@ from ros_helpers import (  # noqa: F401 (fixtures)
 )
 
 from hopper_msgs import contract as c
+from hopper_msgs.ros.conversions import wrench
 
 
 @pytest.fixture
@@ -60,6 +62,24 @@ def test_a_backend_error_sets_zero_newtons_and_ends_the_node(node_set, tmp_path)
     assert driver_calls(record)[-3:] == ["write 0.0", "deactivate", "close"]
     log = node_log(node_set, "plant")
     assert "robot read failed: RobotInterfaceError: sensor board stopped answering; motor set to 0 N" in log
+    assert "Traceback" not in log
+
+
+def test_a_loop_that_answers_too_few_samples_stops_the_motor_with_the_rate_guard(node_set, tmp_path, commander):
+    """A commander that answers one sample in two or three (125 Hz of a 250 Hz robot): every command fresh
+    (the watchdog sees nothing), but control at half the rate. safety.rate_guard: stop ends it at 0 N."""
+    record = fake_plant(node_set, tmp_path, "safety.rate_guard=stop")
+    assert commander.spin_until(lambda: len(commander.state[c.TOE_FORCE]) > 20, WAIT_S, node_set)
+    commander.command_publisher()
+    deadline = time.monotonic() + WAIT_S
+    while node_set.children["plant"].returncode is None and time.monotonic() < deadline:
+        commander.publish_command(wrench(max(commander.state[c.TOE_FORCE]) * 1e-9, 10.0))
+        commander.spin_for(0.008)
+    assert node_set.wait("plant", 10.0) == 1, node_log(node_set, "plant")
+    log = node_log(node_set, "plant")
+    assert "distinct motor commands per second of robot time" in log and "safety.rate_guard: stop" in log, log
+    assert 10.0 in driver_writes(record)  # it was commanded, then stopped
+    assert driver_calls(record)[-3:] == ["write 0.0", "deactivate", "close"]
     assert "Traceback" not in log
 
 

@@ -253,6 +253,7 @@ class ScenarioParams(ParamGroup):
 
 TIMING_MODES = ("lockstep", "realtime")
 COMPOSITIONS = ("in_process", "separate")
+RATE_GUARD_ACTIONS = ("stop", "warn", "off")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -326,4 +327,24 @@ class SafetyParams(ParamGroup):
         "The plant node clamps every motor command to +/- this (N) before any backend sees it",
         min=0.0,
         min_exclusive=True,
+    )
+    rate_guard: str = param(
+        "warn",
+        "Realtime: when the loop applies fewer distinct motor commands per second of robot time than"
+        " safety.min_command_share of timing.control_rate_hz (control at a lower rate, unstable at the paper's"
+        " gains), 'stop' sets 0 N and ends the plant (exit 1), 'warn' logs it and reports it in /diagnostics,"
+        " 'off' does nothing. Use 'stop' on a real robot",
+        choices=RATE_GUARD_ACTIONS,
+    )
+    min_command_share: float = param(
+        0.75,
+        "Share of timing.control_rate_hz below which safety.rate_guard acts (0.75 at 1 kHz: 750 Hz, just above"
+        " the pre-flight's 737 Hz minimum stable rate with one sample of delay)",
+        min=0.0,
+        max=1.0,
+        min_exclusive=True,
+    )
+    rate_window: float = param(
+        0.1, "Seconds of robot time over which safety.rate_guard measures the command rate", min=0.0,
+        min_exclusive=True, max=10.0,
     )

@@ -83,6 +83,7 @@ from ..system.protocol import ROBOT_RUNNING
 from .command_gate import QUIET, CommandGate, FloodMeter, Refusal, Throttle
 from .command_sources import CommandSources, gid_of
 from .loop_stats import LoopStats
+from .rate_guard import RateGuard
 
 GROUPS = (NodeParams, TimingParams, SafetyParams)
 """The plant's own parameter groups; its backend adds the groups it needs (``parameter_groups``)."""
@@ -168,6 +169,9 @@ class PlantNode(LifecycleNode):
         self._local = None if self.lockstep else local_controller
         self._stale = True
         self._watchdog_trips = 0
+        safety = self.cfg.safety
+        self._rate_guard = None if self.lockstep or safety.rate_guard == "off" else RateGuard(
+            self.cfg.timing.control_rate_hz, safety.min_command_share, safety.rate_window)
         if not self.lockstep:
             self.paced = PacedLoop(self.period, self._tick if self._local is None else self._tick_local)
             self._running = False  # simulated time runs (the realtime start gate is passed)
@@ -520,6 +524,8 @@ class PlantNode(LifecycleNode):
         if not self.lockstep:
             values |= {"periods": self.stats.periods, "late": self.stats.late, "missed": self.stats.missed,
                        "watchdog_trips": self._watchdog_trips, "deadlines_skipped": self.paced.skipped}
+            if self._rate_guard is not None:
+                values["command_rate_low_periods"] = self._rate_guard.low
             if (lat := self.stats.latency_ms()) is not None:
                 values |= {"latency_p50_ms": f"{lat[0]:.3f}", "latency_p99_ms": f"{lat[1]:.3f}"}
             if self._stale:
@@ -590,6 +596,7 @@ class PlantNode(LifecycleNode):
             self._publish_state()
             return
         self._watchdog(t)
+        self._guard_rate(t)
         self.stats.tick(stamp_ns(to_stamp(t)))
         self.stats.applied(self.gate.age(t, self.period))
         self._apply(self.gate.force_at(t))
@@ -618,6 +625,7 @@ class PlantNode(LifecycleNode):
         if not self._armed(t):
             return
         self._watchdog(t)
+        self._guard_rate(t)
         self.stats.periods += 1
         age = self.gate.age(t, self.period)
         self._delay.append((self.gate.force_at(t), age))
@@ -680,6 +688,25 @@ class PlantNode(LifecycleNode):
         if stale and not self._stale:
             self._watchdog_trips += 1
         self._stale = stale
+
+    def _guard_rate(self, t: float) -> None:
+        """``safety.rate_guard``: the distinct commands applied per second of robot time (:class:`RateGuard`)."""
+        guard = self._rate_guard
+        if guard is None:
+            return
+        rate = guard.observe(t, None if self.gate.stale(t) else self.gate.stamp)
+        if rate is None:
+            return
+        reason = (
+            f"the loop applied {rate:.0f} distinct motor commands per second of robot time over the last "
+            f"{guard.window:g} s, below {guard.min_rate_hz:g} Hz (safety.min_command_share "
+            f"{guard.min_share:g} of {guard.rate_hz:g} Hz): that is control at a lower rate, unstable at the "
+            "paper's gains (hopper_controller.stability); the machine does not keep up"
+        )
+        if self.cfg.safety.rate_guard == "stop":
+            self._stop_robot()
+            self._fail(f"{reason}; motor set to 0 N (safety.rate_guard: stop)")
+        self.get_logger().warning(reason, throttle_duration_sec=WARN_THROTTLE_S)
 
     def on_stop(self, code: int) -> None:
         """Last words, while the context is alive (run_node): 0 N, what was refused, the loop's statistics."""
