@@ -3,9 +3,10 @@
 Backend: any :class:`hopper_msgs.robot_interface.RobotInterface` registered by entry point
 (``node.backend``; the simulator ``sim`` by default). The plant, not the backend, enforces safety:
 NaN/inf and foreign/stale/future commands refused, every command clamped to
-``safety.max_motor_force``, the watchdog, and 0 N (``deactivate``) on every exit path: a stop
-(SIGINT/SIGTERM), the end of a run, an exception in ``read``/``write``, the node's destruction.
-A lockstep run with a backend on the system clock is refused at start.
+``safety.max_motor_force``, the watchdog, the realtime rate guard (``safety.rate_guard``: fewer distinct
+commands per second of robot time than the law needs, :mod:`.rate_guard`), and 0 N (``deactivate``) on
+every exit path: a stop (SIGINT/SIGTERM), the end of a run, an exception in ``read``/``write``, the
+node's destruction. A lockstep run with a backend on the system clock is refused at start.
 
 A ROS 2 managed (lifecycle) node, as hardware drivers are (``rclpy.lifecycle``): its parameters are
 declared and validated at start (read-only; a bad value: one line, exit 2), then
