@@ -32,11 +32,12 @@ def sample_messages(log: RunLog, k: int) -> list[tuple[str, object]]:
 
 def write_log_bag(
     path: Path, log: RunLog, cfg: RunConfig, storage: str = "mcap", skip: tuple[str, ...] = (), flush_every: int = 0,
-    skip_first: dict[str, int] | None = None,
+    skip_first: dict[str, int] | None = None, skip_last: dict[str, int] | None = None,
 ) -> BagWriter:
     """Write ``log`` as a recorder would (names under /hopper); returns the closed writer.
 
-    ``skip_first``: topic -> how many of its first messages are left out (a recorder that matched late).
+    ``skip_first``: topic -> how many of its first messages are left out (a recorder that matched late);
+    ``skip_last``: of its last (a recorder killed between two writes).
 
     ``flush_every`` > 0: flush every that many samples and leave the bag open (a crash simulation).
     """
@@ -47,7 +48,7 @@ def write_log_bag(
     for k in range(len(log.t)):
         stamp = int(round(float(log.t[k]) * 1e9))
         for name, msg in sample_messages(log, k):
-            if name not in skip and k >= (skip_first or {}).get(name, 0):
+            if name not in skip and (skip_first or {}).get(name, 0) <= k < len(log.t) - (skip_last or {}).get(name, 0):
                 w.write(f"{contract.NAMESPACE}/{name}", stamp, serialize_message(msg))
         if flush_every and (k + 1) % flush_every == 0:
             w.flush()

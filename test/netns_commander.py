@@ -11,12 +11,14 @@ Usage: python netns_commander.py [--name intruder] [--force 4321] [--rate 250] [
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 import time
 
 import rclpy
 from geometry_msgs.msg import WrenchStamped
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
 
 from hopper_msgs import contract as c
 from hopper_msgs.ros import qos
@@ -30,7 +32,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--rate", type=float, default=250.0)
     ap.add_argument("--duration", type=float, default=6.0)
     args = ap.parse_args(argv)
-    rclpy.init()
+    # Its own SIGINT/SIGTERM handling, as the hopper nodes do (hopper_msgs.ros.runtime): rclpy's handler
+    # shuts the context down under a running spin_once, which then fails taking a message ("RuntimeError:
+    # Unable to convert call argument '0' to Python object": a two-host test saw it, 1 run in 10)
+    stop = {"flag": False}
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, lambda *_: stop.__setitem__("flag", True))
+    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
     node = Node(args.name, namespace=c.NAMESPACE)
     newest = [0]
     node.create_subscription(
@@ -41,7 +49,7 @@ def main(argv: list[str] | None = None) -> int:
     sent = stamped = 0
     end = time.monotonic() + args.duration
     try:
-        while time.monotonic() < end:
+        while time.monotonic() < end and not stop["flag"]:
             pub.publish(wrench(newest[0] * 1e-9, args.force))
             sent += 1
             stamped += newest[0] > 0

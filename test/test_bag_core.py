@@ -41,17 +41,22 @@ def test_roundtrip_signals_and_params(tmp_path, run, storage):
     assert got.params == json.loads(json.dumps(cfg.as_dict()))
 
 
-def test_alpha_that_lost_its_first_messages_is_matched_from_the_end_and_said_so(tmp_path, run):
-    """alpha has no stamp: with 5 of its first messages missing (a realtime recorder that matched its writer
-    late), matching by order from the first command shifted every alpha by 5 samples, silently."""
+@pytest.mark.parametrize("where", ["first", "last"])
+def test_alpha_with_messages_missing_is_matched_by_receive_time_and_said_so(tmp_path, run, where):
+    """alpha has no stamp. With 5 of its first messages missing (a realtime recorder that matched its writer
+    late), matching by order from the first command shifted every alpha by 5 samples, silently; with its
+    last ones missing (a recorder killed between the command's write and alpha's), matching from the end
+    would have. The offset at which the receive times agree is the right one in both cases."""
     from hopper_msgs import contract
 
     cfg, log = run
-    write_log_bag(tmp_path / "b", log, cfg, skip_first={contract.ALPHA: 5})
+    n = len(log.t)
+    write_log_bag(tmp_path / "b", log, cfg, **{f"skip_{where}": {contract.ALPHA: 5}})
     got = read_run(tmp_path / "b")
-    np.testing.assert_array_equal(got.signals["t"], np.round(log.t[5:] * 1e9) * 1e-9)
-    np.testing.assert_array_equal(got.signals["alpha"], log.alpha[5:])
-    assert len(got.notes) == 1 and f"{len(log.t) - 5} messages for {len(log.t)} motor commands" in got.notes[0]
+    kept = slice(5, n) if where == "first" else slice(0, n - 5)
+    np.testing.assert_array_equal(got.signals["t"], np.round(log.t[kept] * 1e9) * 1e-9)
+    np.testing.assert_array_equal(got.signals["alpha"], log.alpha[kept])
+    assert len(got.notes) == 1 and f"{n - 5} messages for {n} motor commands" in got.notes[0]
     write_log_bag(tmp_path / "complete", log, cfg)
     assert read_run(tmp_path / "complete").notes == ()  # nothing to say about a complete bag
 

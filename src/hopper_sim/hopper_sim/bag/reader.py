@@ -125,9 +125,12 @@ def read_run(path: str | Path) -> BagRun:
     by_stamp: dict[str, dict[int, float]] = {rel: {} for rel in STAMPED}
     alpha: list[float] = []
     command_stamps: list[int] = []
+    received: dict[str, list[int]] = {ALPHA: [], "motor/force_command": []}
     for m in iter_messages(path, list(wanted)):
         rel = wanted[m.topic]
         msg = TYPESTORE.deserialize_cdr(m.data, m.msgtype)
+        if rel in received:
+            received[rel].append(m.timestamp_ns)
         if rel == ALPHA:
             alpha.append(msg.data)
             continue
@@ -137,10 +140,35 @@ def read_run(path: str | Path) -> BagRun:
             command_stamps.append(stamp)
     notes = ()
     if alpha and command_stamps and len(alpha) != len(command_stamps):
-        notes = (f"{ALPHA}: {len(alpha)} messages for {len(command_stamps)} motor commands; alpha has no stamp and"
-                 " is matched to the commands by order, from the last one back (a recorder that matched late"
-                 " misses the first of either)",)
+        skip_alpha, skip_commands = alpha_offset(received[ALPHA], received["motor/force_command"])
+        alpha, command_stamps = alpha[skip_alpha:], command_stamps[skip_commands:]
+        notes = (f"{ALPHA}: {len(received[ALPHA])} messages for {len(received['motor/force_command'])} motor"
+                 f" commands; alpha has no stamp: matched to the commands by order from alpha {skip_alpha} and"
+                 f" command {skip_commands} on, the offset at which their receive times agree best",)
     return BagRun(_align(path, by_stamp, alpha, command_stamps), params, counts, notes)
+
+
+MAX_OFFSETS = 1000
+"""Offsets tried when alpha and the commands differ in number (beyond that: only the two ends)."""
+
+
+def alpha_offset(alpha_rx: list[int], command_rx: list[int]) -> tuple[int, int]:
+    """How many of the first alphas and commands to skip so that the rest pair up by order: the offset at
+    which the receive times of the pairs agree best (median gap). The controller publishes a sample's alpha
+    right after its command, so they arrive together; a recorder that matched one writer late misses the
+    first of either (the offset is at the start), one killed between the two writes the last (at the end:
+    offset 0)."""
+    a, c = np.asarray(alpha_rx, dtype=np.int64), np.asarray(command_rx, dtype=np.int64)
+    d = abs(len(a) - len(c))
+    offsets = range(d + 1) if d <= MAX_OFFSETS else (0, d)
+    n = min(len(a), len(c))
+
+    def gap(off: int) -> float:
+        pa, pc = (a[:n], c[off:off + n]) if len(c) > len(a) else (a[off:off + n], c[:n])
+        return float(np.median(np.abs(pa - pc)))
+
+    best = min(offsets, key=lambda off: (gap(off), off))
+    return (0, best) if len(c) > len(a) else (best, 0)
 
 
 def _align(path, by_stamp: dict[str, dict[int, float]], alpha: list[float], cmd_stamps: list[int]) -> dict:
@@ -149,9 +177,9 @@ def _align(path, by_stamp: dict[str, dict[int, float]], alpha: list[float], cmd_
         by_stamp[ALPHA] = dict(zip(cmd_stamps, alpha, strict=True))
     elif not cmd_stamps:
         raise BagError(f"{path}: bag has alpha but no motor/force_command to match it with")
-    else:  # from the end: both were published until the run ended; a late match cut the start of one
+    else:  # the offset is chosen by read_run (alpha_offset): here, what is left over at the end is dropped
         n = min(len(alpha), len(cmd_stamps))
-        by_stamp[ALPHA] = dict(zip(cmd_stamps[len(cmd_stamps) - n:], alpha[len(alpha) - n:], strict=True))
+        by_stamp[ALPHA] = dict(zip(cmd_stamps[:n], alpha[:n], strict=True))
     present = [rel for rel, d in by_stamp.items() if d]
     stamps = sorted(set.intersection(*(set(by_stamp[rel]) for rel in present)))
     if not stamps:
