@@ -143,7 +143,8 @@ def test_without_autostart_a_lifecycle_client_drives_the_transitions(node_set, t
     assert lc.state(node_set) == "unconfigured"
     calls = driver_calls(record)
     assert calls[-3:] == ["write 0.0", "deactivate", "close"], calls[-5:]
-    assert _unchanged_for(cl, record)
+    cl.spin_until_quiet(cl.state[c.TOE_FORCE])  # samples published before the deactivate, still in flight
+    assert _unchanged_for(cl, record), driver_calls(record)[len(calls) - 3 :]
 
     node_set.signal("plant", signal.SIGINT)
     assert node_set.wait("plant", 20.0) == 0, node_log(node_set, "plant")
