@@ -42,9 +42,14 @@ def test_corrupted_and_dropped_frames_are_counted_and_never_applied(tmp_path):
     values = {**SYNC, "emulator.drop_rate": 0.03, "emulator.corrupt_rate": 0.03}
     with emulator(tmp_path, values) as emu, driver(emu) as robot:
         robot.record_samples = True
-        for _ in range(1500):
+        # one command per new sample, as a control loop answers (a lost command is sent again after 20 ms):
+        # a loop writing on every read filled the pty while a loaded emulator was not scheduled (write timeout)
+        written, last_write, deadline = 0, 0.0, time.monotonic() + 120.0
+        while len(robot.samples) < 1500 and time.monotonic() < deadline:
             robot.read(time.monotonic())
-            robot.write(0.0)
+            if len(robot.samples) > written or time.monotonic() - last_write > 0.02:
+                robot.write(0.0)
+                written, last_write = len(robot.samples), time.monotonic()
         stats = robot.stats
         emu.stop()
     with np.load(tmp_path / "truth.npz") as truth:
