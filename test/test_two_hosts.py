@@ -40,7 +40,7 @@ from hopper_sim.closed_loop import simulate
 from hopper_sim.config import RunConfig
 from hopper_sim.system.node_table import new_run_id, write_params_file
 from hopper_sim.system.processes import NodeSet
-from hopper_sim.system.session import UPSTREAM, command_of, record_lockstep, recorder_matched
+from hopper_sim.system.session import UPSTREAM, command_of, record_lockstep, recorder_matched, recorder_progress
 
 TOL = 1e-9
 PC_SIDE = {"controller": "pc", "reference": "pc", "recorder": "pc"}
@@ -289,7 +289,11 @@ def test_realtime_with_a_round_trip_beyond_the_timeout_never_applies_a_stale_com
     bag = tmp_path / "bag"
     hosts.impair(delay_ms=1.0)
     start_realtime(nodes, cfg, tmp_path, bag)
-    time.sleep(1.0)
+    # 3 s of robot time with the short round trip, not 1 s of wall time: under load the user-space wire and
+    # the loop are slower, and one run had only 49 periods in control in that second (the check is > 50)
+    rec = nodes.children["recorder"]
+    start = recorder_progress(rec.lines) or 0.0
+    wait_for(nodes, lambda: (recorder_progress(rec.lines) or 0.0) >= start + 3.0, "3 s of robot time recorded")
     hosts.impair(delay_ms=20.0)
     wait_for(nodes, lambda: "refused motor command (stale)" in log(nodes, "plant"), "stale refusals")
     time.sleep(1.5)
